@@ -1,0 +1,1 @@
+//! Context-free grammars over formulas (leftmost derivations), the alphabet of the grammar VAE.

@@ -1,0 +1,5 @@
+//! Linear Temporal Logic over landmark propositions (DESIGN §3, City domain).
+
+pub mod ast;
+
+pub use ast::Ltl;

@@ -1,0 +1,65 @@
+//! The `clarify` command line: argument parsing, dispatch and printing only; every algorithm
+//! lives in the library crates (DESIGN §2, §9).
+
+mod cmd;
+mod failure;
+mod output;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Clarify: ask the one question that teaches most, then plan a verified trajectory.
+#[derive(Parser)]
+#[command(name = "clarify", version, about, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run one full clarification episode with the embedded defaults.
+    Demo(cmd::demo::DemoArgs),
+    /// Signal Temporal Logic: check formulas and compute robustness.
+    #[command(subcommand)]
+    Stl(cmd::stl::StlCommand),
+    /// Linear Temporal Logic: check formulas, build automata, test words.
+    #[command(subcommand)]
+    Ltl(cmd::ltl::LtlCommand),
+    /// Scenes: show built-in or file scenes.
+    #[command(subcommand)]
+    Scene(cmd::scene::SceneCommand),
+    /// Benchmark tasks: generate ambiguous tasks with hidden ground truth.
+    #[command(subcommand)]
+    Task(cmd::task::TaskCommand),
+    /// Language modules: inspect candidate proposals.
+    #[command(subcommand)]
+    Lang(cmd::lang::LangCommand),
+    /// Plan a trajectory that satisfies a specification.
+    Plan(cmd::plan::PlanArgs),
+    /// Grammar VAE: train and evaluate the latent space over specifications.
+    #[command(subcommand)]
+    Vae(cmd::vae::VaeCommand),
+    /// Run the benchmark: domains × methods × template families × seeds.
+    Bench(cmd::bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Demo(a) => cmd::demo::run(a),
+        Command::Stl(c) => cmd::stl::run(c),
+        Command::Ltl(c) => cmd::ltl::run(c),
+        Command::Scene(c) => cmd::scene::run(c),
+        Command::Task(c) => cmd::task::run(c),
+        Command::Lang(c) => cmd::lang::run(c),
+        Command::Plan(a) => cmd::plan::run(a),
+        Command::Vae(c) => cmd::vae::run(c),
+        Command::Bench(a) => cmd::bench::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => failure.report(),
+    }
+}
