@@ -1,14 +1,9 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
-}
+//! Scenes for Clarify: the grounded world an instruction talks about (DESIGN §4).
+//!
+//! A [`Scene`] holds objects, regions and landmarks with their semantic attributes and
+//! geometry, and induces the grounded propositions (`reach(o)`, `avoid(o)`, `at(l)`,
+//! `in(r)`) whose robustness functions the planners and monitors use.
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+pub mod model;
 
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
-}
+pub use model::{Domain, Geometry, Scene, SceneObject, TransitionSystem};
