@@ -95,6 +95,10 @@ pub struct Scene {
     pub bounds: [[f64; 3]; 2],
     /// Robot start state: position (x, y, z) for metric domains.
     pub start: [f64; 3],
+    /// Planner time step in seconds (Panda 0.05; Go2 sites 1.0; City 1.0 per graph move).
+    pub dt: f64,
+    /// Planning horizon in steps (Panda 64); STL interval bounds are multiples of `dt`.
+    pub horizon_steps: usize,
     /// Objects, regions and landmarks.
     pub objects: Vec<SceneObject>,
     /// The transition system of a graph domain (City), absent elsewhere.
