@@ -73,6 +73,50 @@ impl Ltl {
         Ltl::Until(Box::new(a), Box::new(b))
     }
 
+    /// `X φ`.
+    pub fn next(a: Ltl) -> Self {
+        Ltl::Next(Box::new(a))
+    }
+
+    /// `φ R ψ`.
+    pub fn release(a: Ltl, b: Ltl) -> Self {
+        Ltl::Release(Box::new(a), Box::new(b))
+    }
+
+    /// `φ W ψ`.
+    pub fn weak_until(a: Ltl, b: Ltl) -> Self {
+        Ltl::WeakUntil(Box::new(a), Box::new(b))
+    }
+
+    /// `φ → ψ`.
+    pub fn implies(a: Ltl, b: Ltl) -> Self {
+        Ltl::Implies(Box::new(a), Box::new(b))
+    }
+
+    /// `φ ↔ ψ`.
+    pub fn iff(a: Ltl, b: Ltl) -> Self {
+        Ltl::Iff(Box::new(a), Box::new(b))
+    }
+
+    /// The same operator with every direct subformula replaced by `f(subformula)`.
+    pub fn map_children(&self, mut f: impl FnMut(&Ltl) -> Ltl) -> Ltl {
+        let b = |x: Ltl| Box::new(x);
+        match self {
+            Ltl::True | Ltl::False | Ltl::Prop(_) => self.clone(),
+            Ltl::Not(a) => Ltl::Not(b(f(a))),
+            Ltl::Next(a) => Ltl::Next(b(f(a))),
+            Ltl::Finally(a) => Ltl::Finally(b(f(a))),
+            Ltl::Globally(a) => Ltl::Globally(b(f(a))),
+            Ltl::And(x, y) => Ltl::And(b(f(x)), b(f(y))),
+            Ltl::Or(x, y) => Ltl::Or(b(f(x)), b(f(y))),
+            Ltl::Implies(x, y) => Ltl::Implies(b(f(x)), b(f(y))),
+            Ltl::Iff(x, y) => Ltl::Iff(b(f(x)), b(f(y))),
+            Ltl::Until(x, y) => Ltl::Until(b(f(x)), b(f(y))),
+            Ltl::Release(x, y) => Ltl::Release(b(f(x)), b(f(y))),
+            Ltl::WeakUntil(x, y) => Ltl::WeakUntil(b(f(x)), b(f(y))),
+        }
+    }
+
     /// Left-folded conjunction; `true` when empty.
     pub fn all(parts: impl IntoIterator<Item = Ltl>) -> Self {
         parts
