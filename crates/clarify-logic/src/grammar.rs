@@ -1,1 +1,0 @@
-//! Context-free grammars over formulas (leftmost derivations), the alphabet of the grammar VAE.
