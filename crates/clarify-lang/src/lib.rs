@@ -1,14 +1,21 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
-}
+//! Language modules for Clarify (DESIGN §8): the four language roles of the paper (propose
+//! candidate specifications with priors, verbalise a contrast as a question, score an answer,
+//! regenerate candidates), simulated users, and the LM / LM+P baselines.
+//!
+//! ```text
+//!   text, vocab, grounding   words, the scene's referents, referring-expression grounding
+//!   instruction              cue words → goals, order, windows, avoidances (an Analysis)
+//!   sketch, aspects          task sketches compiled to formulas; aspects read back from any
+//!                            formula, and their structural difference
+//!   candidates               candidate construction from the template families, with priors
+//!   question, answer         contrast → question text; free-text answer → facts
+//!   constraints              what the dialogue has taught, checked against any formula
+//!   offline                  the embedded default LanguageModule
+//!   users                    rule-based simulated user conditioned on φ*
+//!   baselines                LM and LM+P, driven by the offline module's own confidence
+//!   llm                      chat-completion backends with structured output
+//! ```
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
-}
+pub mod grounding;
+pub mod text;
+pub mod vocab;

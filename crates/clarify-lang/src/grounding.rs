@@ -1,0 +1,218 @@
+//! Grounding of referring expressions against the scene: which referents a phrase such as
+//! "the orange cube on the left" or "the cafe on Main Street" can mean, with match scores that
+//! become candidate priors; and the reverse, a short description that tells one referent apart
+//! from the others it is contrasted with.
+
+use crate::text::{stem, word_similarity};
+use crate::vocab::{Referent, STOP_WORDS, Vocabulary};
+
+/// Words that pick a referent by its position rather than by what it is.
+const POSITION_WORDS: &[&str] = &[
+    "left", "leftmost", "right", "rightmost", "front", "nearest", "closest", "near", "back",
+    "far", "farthest", "furthest", "rear",
+];
+
+/// Minimum match score for a referent to be a candidate meaning at all.
+pub const MIN_SCORE: f64 = 0.5;
+/// Referents within this margin of the best score stay candidates (the ambiguity set).
+pub const SCORE_MARGIN: f64 = 0.2;
+
+/// A referent an expression may mean, with its match score in [0, 1].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Match {
+    /// Referent id.
+    pub id: String,
+    /// Match score (fraction of the expression's words the referent explains).
+    pub score: f64,
+}
+
+/// The content words of a phrase: stemmed, without stop words.
+pub fn content_words(words: &[String]) -> Vec<String> {
+    words
+        .iter()
+        .map(|w| stem(w))
+        .filter(|w| !STOP_WORDS.contains(&w.as_str()) && !w.is_empty())
+        .collect()
+}
+
+/// Grounds an expression (its tokens) to the referents it may mean, best first; empty when it
+/// names nothing in the scene.
+pub fn ground_expression(vocab: &Vocabulary, words: &[String]) -> Vec<Match> {
+    let content = content_words(words);
+    let (position, descriptive): (Vec<String>, Vec<String>) = content
+        .into_iter()
+        .partition(|w| POSITION_WORDS.contains(&w.as_str()));
+    if descriptive.is_empty() {
+        return Vec::new();
+    }
+    let mut scored: Vec<Match> = vocab
+        .referents
+        .iter()
+        .map(|r| Match {
+            id: r.id.clone(),
+            score: score(r, &descriptive),
+        })
+        .filter(|m| m.score >= MIN_SCORE)
+        .collect();
+    scored.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let Some(best) = scored.first().map(|m| m.score) else {
+        return scored;
+    };
+    scored.retain(|m| m.score >= best - SCORE_MARGIN);
+    if let Some(word) = position.first() {
+        apply_position(vocab, word, &mut scored);
+    }
+    scored
+}
+
+/// Fraction of the expression's words a referent explains, with a small bonus when the whole
+/// name is said (so "Bank of America" beats another bank for "bank of america").
+fn score(r: &Referent, words: &[String]) -> f64 {
+    let matched: f64 = words
+        .iter()
+        .map(|w| {
+            r.descriptors
+                .iter()
+                .map(|d| word_similarity(w, d))
+                .fold(0.0, f64::max)
+        })
+        .sum();
+    let base = matched / words.len() as f64;
+    let full_name = !r.name_words.is_empty()
+        && r.name_words.iter().all(|n| words.iter().any(|w| word_similarity(w, n) >= 0.8));
+    let name_bonus = if full_name { 0.1 } else { 0.0 };
+    (base * 0.9 + name_bonus).min(1.0)
+}
+
+/// Re-ranks matches by a position word: the referent that best fits it gets the top score,
+/// the others keep a reduced one (a position word is seldom said when only one fits).
+fn apply_position(vocab: &Vocabulary, word: &str, matches: &mut [Match]) {
+    if matches.len() < 2 {
+        return;
+    }
+    // robot frame: +y is to the robot's left, small x is near the robot
+    let key = |m: &Match| -> Option<f64> {
+        let p = vocab.get(&m.id)?.position?;
+        Some(match word {
+            "left" | "leftmost" => p[1],
+            "right" | "rightmost" => -p[1],
+            "front" | "nearest" | "closest" | "near" => -p[0],
+            _ => p[0],
+        })
+    };
+    let best = matches
+        .iter()
+        .enumerate()
+        .filter_map(|(i, m)| key(m).map(|k| (i, k)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i);
+    if let Some(b) = best {
+        for (i, m) in matches.iter_mut().enumerate() {
+            if i != b {
+                m.score *= 0.6;
+            }
+        }
+        matches.sort_by(|a, b| b.score.total_cmp(&a.score));
+    }
+}
+
+/// A short phrase that names `id` and, where its name is shared with any of `others` (or with
+/// anything in the scene when `others` is empty), adds the attribute that tells them apart.
+pub fn describe(vocab: &Vocabulary, id: &str, others: &[String]) -> String {
+    let Some(r) = vocab.get(id) else {
+        return id.replace('_', " ");
+    };
+    let same_name: Vec<&Referent> = vocab
+        .referents
+        .iter()
+        .filter(|o| o.id != r.id && o.name.eq_ignore_ascii_case(&r.name))
+        .filter(|o| others.is_empty() || others.contains(&o.id))
+        .collect();
+    let proper = r.name.chars().next().is_some_and(char::is_uppercase);
+    let article = if proper { "" } else { "the " };
+    if same_name.is_empty() {
+        return format!("{article}{}", r.name);
+    }
+    for key in ["size", "color", "colour", "owner", "street", "floor", "material"] {
+        if let Some(v) = r.attr(key) {
+            if same_name.iter().all(|o| o.attr(key) != Some(v)) {
+                return match key {
+                    "size" | "color" | "colour" | "material" => {
+                        format!("{article}{v} {}", r.name)
+                    }
+                    "owner" => format!("{v}'s {}", r.name),
+                    "floor" => format!("{article}{} on floor {v}", r.name),
+                    _ => format!("{article}{} on {v}", r.name),
+                };
+            }
+        }
+    }
+    if let (Some(p), true) = (r.position, same_name.iter().all(|o| o.position.is_some())) {
+        let ys: Vec<f64> = same_name.iter().filter_map(|o| o.position.map(|q| q[1])).collect();
+        if ys.iter().all(|&y| p[1] > y) {
+            return format!("{article}{} on the left", r.name);
+        }
+        if ys.iter().all(|&y| p[1] < y) {
+            return format!("{article}{} on the right", r.name);
+        }
+    }
+    format!("{article}{} ({})", r.name, r.id.replace('_', " "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::text::tokens;
+    use crate::vocab::fixtures;
+
+    fn ids(v: &Vocabulary, phrase: &str) -> Vec<String> {
+        ground_expression(v, &tokens(phrase))
+            .into_iter()
+            .map(|m| m.id)
+            .collect()
+    }
+
+    #[test]
+    fn a_shared_name_grounds_to_every_referent_with_it() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        let got = ids(&v, "the orange cube");
+        assert_eq!(got.len(), 2);
+        assert!(got.iter().all(|id| id.starts_with("orange_cube")));
+    }
+
+    #[test]
+    fn an_attribute_word_resolves_the_ambiguity() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        assert_eq!(ids(&v, "the big orange box")[0], "orange_cube_2");
+    }
+
+    #[test]
+    fn position_words_rank_by_geometry() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        assert_eq!(ids(&v, "the orange cube on the left")[0], "orange_cube_1");
+        assert_eq!(ids(&v, "the right orange cube")[0], "orange_cube_2");
+    }
+
+    #[test]
+    fn categories_streets_and_typos_ground_landmarks() {
+        let v = Vocabulary::from_scene(&fixtures::city());
+        assert_eq!(ids(&v, "the coffee shop on main street")[0], "blue_bottle");
+        assert_eq!(ids(&v, "the pharmcy")[0], "cvs");
+        assert_eq!(ids(&v, "the cafe").len(), 2);
+    }
+
+    #[test]
+    fn a_phrase_naming_nothing_grounds_to_nothing() {
+        let v = Vocabulary::from_scene(&fixtures::city());
+        assert!(ids(&v, "the spaceship").is_empty());
+    }
+
+    #[test]
+    fn descriptions_add_the_distinguishing_attribute() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        assert_eq!(describe(&v, "orange_cube_1", &[]), "the small orange cube");
+        assert_eq!(describe(&v, "blue_cube", &[]), "the blue cube");
+        let c = Vocabulary::from_scene(&fixtures::city());
+        assert_eq!(describe(&c, "starbucks", &[]), "Starbucks");
+    }
+}
