@@ -192,12 +192,11 @@ where
                         Some(rec) => rec,
                         None => {
                             let rec = run_one(task, dir.map(|d| d.journal_path(&id)));
-                            if let Some(d) = dir {
-                                if let Err(e) = d.store(&rec) {
-                                    if let Ok(mut f) = failure.lock() {
-                                        f.get_or_insert(e);
-                                    }
-                                }
+                            if let Some(d) = dir
+                                && let Err(e) = d.store(&rec)
+                                && let Ok(mut f) = failure.lock()
+                            {
+                                f.get_or_insert(e);
                             }
                             rec
                         }
@@ -270,7 +269,7 @@ mod tests {
             seed: t.seed,
             method: t.method,
             stop: t.stop,
-            success: t.seed % 2 == 0,
+            success: t.seed.is_multiple_of(2),
             rounds: (t.seed % 3) as usize,
             spec: "F[0,1] (x > 0)".into(),
             truth: "F[0,1] (x > 0)".into(),
