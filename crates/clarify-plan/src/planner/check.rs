@@ -1,0 +1,282 @@
+//! The exact re-check behind [`super::verify`]: turn a trajectory into the signals a formula reads
+//! (the robot point's `x`, `y`, `z`, the joint angles `q1`…`q7`, and each grounded proposition's
+//! robustness from the scene), then evaluate the exact semantics at t = 0.
+//!
+//! The evaluator here is by definition (DESIGN §3): windows in time units with a 1e-9 tolerance,
+//! closed until, truncated end of trace, weak next.
+
+use clarify_logic::ltl::Ltl;
+use clarify_logic::stl::{CmpOp, Expr, Formula, Interval, Prop};
+use clarify_scene::{Geometry, Scene};
+
+use super::{GraphPath, MetricTrajectory, PlanError};
+
+const WINDOW_TOL: f64 = 1e-9;
+
+/// Exact STL robustness of a metric trajectory at t = 0.
+pub(super) fn stl_robustness(
+    scene: &Scene,
+    formula: &Formula,
+    traj: &MetricTrajectory,
+) -> Result<f64, PlanError> {
+    if traj.times.is_empty() || traj.times.len() != traj.positions.len() {
+        return Err(PlanError::Solver(format!(
+            "trajectory has {} times and {} positions; they must be equal and non-zero",
+            traj.times.len(),
+            traj.positions.len()
+        )));
+    }
+    let signals = Signals::build(scene, formula, traj)?;
+    Ok(signals.rho(formula, 0))
+}
+
+/// Exact LTL verdict of a graph path; +∞ when satisfied, −∞ when not.
+pub(super) fn ltl_robustness(_formula: &Ltl, _path: &GraphPath) -> Result<f64, PlanError> {
+    Err(PlanError::Unsupported(
+        "LTL verification waits for clarify-logic's lasso semantics".into(),
+    ))
+}
+
+/// Robustness of a grounded proposition at a robot point: positive inside/clear, negative not.
+pub(crate) fn proposition_robustness(
+    scene: &Scene,
+    prop: &Prop,
+    point: [f64; 3],
+) -> Result<f64, PlanError> {
+    let [id] = prop.args.as_slice() else {
+        return Err(PlanError::BadSpec(format!(
+            "{}: a metric proposition takes exactly one object id",
+            prop.key()
+        )));
+    };
+    let object = scene.objects.iter().find(|o| &o.id == id).ok_or_else(|| {
+        PlanError::BadSpec(format!(
+            "{}: scene `{}` has no object `{id}`",
+            prop.key(),
+            scene.name
+        ))
+    })?;
+    let clearance = signed_distance(&object.geometry, point).ok_or_else(|| {
+        PlanError::BadSpec(format!(
+            "{}: object `{id}` is a graph node, not a metric region",
+            prop.key()
+        ))
+    })?;
+    match prop.name.as_str() {
+        "reach" | "in" | "at" => Ok(-clearance),
+        "avoid" => Ok(clearance),
+        other => Err(PlanError::BadSpec(format!(
+            "{}: unknown proposition `{other}` (expected reach, in, at or avoid)",
+            prop.key()
+        ))),
+    }
+}
+
+/// Signed distance from a point to a region: negative inside, positive outside.
+fn signed_distance(geometry: &Geometry, p: [f64; 3]) -> Option<f64> {
+    match geometry {
+        Geometry::Sphere { center, radius } => Some(norm(sub(p, *center)) - radius),
+        Geometry::Box {
+            center,
+            half_extents,
+        } => {
+            let q: Vec<f64> = (0..3)
+                .map(|k| (p[k] - center[k]).abs() - half_extents[k])
+                .collect();
+            let outside = q.iter().map(|v| v.max(0.0).powi(2)).sum::<f64>().sqrt();
+            let inside = q.iter().copied().fold(f64::NEG_INFINITY, f64::max).min(0.0);
+            Some(outside + inside)
+        }
+        Geometry::Polygon { vertices } => Some(polygon_signed_distance(vertices, [p[0], p[1]])),
+        Geometry::Node { .. } => None,
+    }
+}
+
+fn polygon_signed_distance(vertices: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    let n = vertices.len();
+    let mut best = f64::INFINITY;
+    let mut inside = false;
+    for i in 0..n {
+        let a = vertices[i];
+        let b = vertices[(i + 1) % n];
+        let ab = [b[0] - a[0], b[1] - a[1]];
+        let ap = [p[0] - a[0], p[1] - a[1]];
+        let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+        let t = if len2 > 0.0 {
+            ((ap[0] * ab[0] + ap[1] * ab[1]) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let d = [ap[0] - t * ab[0], ap[1] - t * ab[1]];
+        best = best.min((d[0] * d[0] + d[1] * d[1]).sqrt());
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if p[0] < x {
+                inside = !inside;
+            }
+        }
+    }
+    if inside { -best } else { best }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+/// The columns a formula reads, sampled on the trajectory's times.
+struct Signals<'a> {
+    times: &'a [f64],
+    traj: &'a MetricTrajectory,
+    props: Vec<(Prop, Vec<f64>)>,
+}
+
+impl<'a> Signals<'a> {
+    fn build(
+        scene: &Scene,
+        formula: &Formula,
+        traj: &'a MetricTrajectory,
+    ) -> Result<Self, PlanError> {
+        let mut props = Vec::new();
+        for prop in formula.props() {
+            let column = traj
+                .positions
+                .iter()
+                .map(|p| proposition_robustness(scene, &prop, *p))
+                .collect::<Result<Vec<_>, _>>()?;
+            props.push((prop, column));
+        }
+        let signals = Signals {
+            times: &traj.times,
+            traj,
+            props,
+        };
+        signals.check_vars(formula)?;
+        Ok(signals)
+    }
+
+    fn check_vars(&self, formula: &Formula) -> Result<(), PlanError> {
+        let mut missing = None;
+        formula.visit(&mut |f| {
+            if let Formula::Pred(p) = f {
+                for e in [&p.lhs, &p.rhs] {
+                    visit_vars(e, &mut |name| {
+                        if self.var(name, 0).is_none() && missing.is_none() {
+                            missing = Some(name.to_string());
+                        }
+                    });
+                }
+            }
+        });
+        match missing {
+            Some(name) => Err(PlanError::BadSpec(format!(
+                "signal `{name}` is not part of a trajectory (use x, y, z or q1..q7)"
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    fn var(&self, name: &str, i: usize) -> Option<f64> {
+        let p = self.traj.positions[i];
+        match name {
+            "x" => Some(p[0]),
+            "y" => Some(p[1]),
+            "z" => Some(p[2]),
+            "t" | "time" => Some(self.times[i]),
+            _ => {
+                let k: usize = name.strip_prefix('q')?.parse().ok()?;
+                self.traj.configurations.get(i)?.get(k.checked_sub(1)?).copied()
+            }
+        }
+    }
+
+    fn expr(&self, e: &Expr, i: usize) -> f64 {
+        match e {
+            Expr::Num(v) => *v,
+            Expr::Var(name) => self.var(name, i).unwrap_or(f64::NAN),
+            Expr::Neg(a) => -self.expr(a, i),
+            Expr::Add(a, b) => self.expr(a, i) + self.expr(b, i),
+            Expr::Sub(a, b) => self.expr(a, i) - self.expr(b, i),
+            Expr::Mul(a, b) => self.expr(a, i) * self.expr(b, i),
+            Expr::Div(a, b) => self.expr(a, i) / self.expr(b, i),
+        }
+    }
+
+    fn window(&self, interval: &Interval, i: usize) -> impl Iterator<Item = usize> + '_ {
+        let t0 = self.times[i];
+        let (lo, hi) = (interval.lo, interval.hi);
+        (i..self.times.len()).filter(move |&j| {
+            let d = self.times[j] - t0;
+            d >= lo - WINDOW_TOL && d <= hi + WINDOW_TOL
+        })
+    }
+
+    fn rho(&self, f: &Formula, i: usize) -> f64 {
+        match f {
+            Formula::True => f64::INFINITY,
+            Formula::False => f64::NEG_INFINITY,
+            Formula::Pred(p) => {
+                let (a, b) = (self.expr(&p.lhs, i), self.expr(&p.rhs, i));
+                match p.op {
+                    CmpOp::Gt | CmpOp::Ge => a - b,
+                    CmpOp::Lt | CmpOp::Le => b - a,
+                    CmpOp::Eq => -(a - b).abs(),
+                    CmpOp::Ne => (a - b).abs(),
+                }
+            }
+            Formula::Prop(p) => self
+                .props
+                .iter()
+                .find(|(q, _)| q == p)
+                .map_or(f64::NAN, |(_, col)| col[i]),
+            Formula::Not(a) => -self.rho(a, i),
+            Formula::And(v) => v.iter().map(|c| self.rho(c, i)).fold(f64::INFINITY, f64::min),
+            Formula::Or(v) => v
+                .iter()
+                .map(|c| self.rho(c, i))
+                .fold(f64::NEG_INFINITY, f64::max),
+            Formula::Implies(a, b) => (-self.rho(a, i)).max(self.rho(b, i)),
+            Formula::Iff(a, b) => {
+                let (ra, rb) = (self.rho(a, i), self.rho(b, i));
+                (-ra).max(rb).min((-rb).max(ra))
+            }
+            Formula::Next(a) => {
+                if i + 1 < self.times.len() {
+                    self.rho(a, i + 1)
+                } else {
+                    f64::INFINITY
+                }
+            }
+            Formula::Eventually(w, a) => self
+                .window(w, i)
+                .map(|j| self.rho(a, j))
+                .fold(f64::NEG_INFINITY, f64::max),
+            Formula::Always(w, a) => self
+                .window(w, i)
+                .map(|j| self.rho(a, j))
+                .fold(f64::INFINITY, f64::min),
+            Formula::Until(w, a, b) => self
+                .window(w, i)
+                .map(|j| {
+                    let hold = (i..=j).map(|k| self.rho(a, k)).fold(f64::INFINITY, f64::min);
+                    self.rho(b, j).min(hold)
+                })
+                .fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+fn visit_vars(e: &Expr, f: &mut impl FnMut(&str)) {
+    match e {
+        Expr::Num(_) => {}
+        Expr::Var(name) => f(name),
+        Expr::Neg(a) => visit_vars(a, f),
+        Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) => {
+            visit_vars(a, f);
+            visit_vars(b, f);
+        }
+    }
+}
