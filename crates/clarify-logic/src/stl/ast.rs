@@ -152,6 +152,9 @@ impl Formula {
     }
 
     /// `¬φ`.
+    // A constructor beside `always`/`until`, not an operator overload: `!` on a formula would
+    // hide an allocation.
+    #[allow(clippy::should_implement_trait)]
     pub fn not(arg: Formula) -> Self {
         Formula::Not(Box::new(arg))
     }
@@ -183,7 +186,10 @@ impl Formula {
     pub fn children(&self) -> Vec<&Formula> {
         match self {
             Formula::True | Formula::False | Formula::Pred(_) | Formula::Prop(_) => vec![],
-            Formula::Not(a) | Formula::Next(a) | Formula::Eventually(_, a) | Formula::Always(_, a) => {
+            Formula::Not(a)
+            | Formula::Next(a)
+            | Formula::Eventually(_, a)
+            | Formula::Always(_, a) => {
                 vec![a]
             }
             Formula::And(v) | Formula::Or(v) => v.iter().collect(),
@@ -195,10 +201,10 @@ impl Formula {
     pub fn props(&self) -> Vec<Prop> {
         let mut out: Vec<Prop> = Vec::new();
         self.visit(&mut |f| {
-            if let Formula::Prop(p) = f {
-                if !out.contains(p) {
-                    out.push(p.clone());
-                }
+            if let Formula::Prop(p) = f
+                && !out.contains(p)
+            {
+                out.push(p.clone());
             }
         });
         out
