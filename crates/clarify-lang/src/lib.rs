@@ -19,3 +19,8 @@
 pub mod grounding;
 pub mod text;
 pub mod vocab;
+pub mod aspects;
+pub mod sketch;
+pub mod instruction;
+pub mod lexicon;
+pub mod timing;

@@ -120,7 +120,8 @@ pub struct Vocabulary {
     pub referents: Vec<Referent>,
     /// Time step of the planner grid in seconds.
     pub dt: f64,
-    /// Planning horizon in seconds (`dt × horizon_steps`).
+    /// The last time on the planning grid in seconds, `(horizon_steps − 1) · dt`: the whole
+    /// horizon window `[0, horizon]` as the template families write it.
     pub horizon: f64,
 }
 
@@ -137,7 +138,7 @@ impl Vocabulary {
             .iter()
             .map(|o| {
                 let mut words: Vec<String> = Vec::new();
-                let mut push_words = |text: &str, words: &mut Vec<String>| {
+                let push_words = |text: &str, words: &mut Vec<String>| {
                     for t in tokens(&text.replace(['_', ':', '-'], " ")) {
                         let s = stem(&t);
                         if !STOP_WORDS.contains(&s.as_str()) && !words.contains(&s) {
@@ -199,7 +200,7 @@ impl Vocabulary {
             logic,
             referents,
             dt: scene.dt,
-            horizon: scene.dt * scene.horizon_steps as f64,
+            horizon: round_time(scene.dt * scene.horizon_steps.saturating_sub(1) as f64),
         }
     }
 
@@ -246,8 +247,14 @@ impl Vocabulary {
             return self.horizon;
         }
         let steps = (t / self.dt).round();
-        (steps * self.dt).clamp(0.0, self.horizon)
+        round_time((steps * self.dt).clamp(0.0, self.horizon))
     }
+}
+
+/// Rounds a time in seconds to 1e-9 so decimal grids print exactly (0.05 · 3 = 0.15), as the
+/// template families do.
+pub fn round_time(t: f64) -> f64 {
+    (t * 1e9).round() / 1e9
 }
 
 #[cfg(test)]
@@ -355,6 +362,6 @@ mod tests {
     fn snapping_rounds_to_the_grid_and_clips_to_the_horizon() {
         let v = Vocabulary::from_scene(&fixtures::panda());
         assert!((v.snap(1.02) - 1.0).abs() < 1e-9);
-        assert!((v.snap(10.0) - 3.2).abs() < 1e-9);
+        assert!((v.snap(10.0) - 3.15).abs() < 1e-9);
     }
 }

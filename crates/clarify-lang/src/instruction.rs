@@ -1,0 +1,416 @@
+//! Analysis of an instruction: referring expressions grounded to referents, each with its role
+//! (goal or avoidance), time window and stay, plus the order, alternative, precedence, safety
+//! and repetition cues that relate them. Candidate construction enumerates what the analysis
+//! leaves open.
+
+use clarify_logic::stl::Interval;
+
+use crate::grounding::{Match, ground_expression};
+use crate::lexicon::{Cue, STAY_VERBS, VERBS, phrase_at};
+use crate::sketch::Combine;
+use crate::text::{is_punct, tokens};
+use crate::timing::{TimeCue, time_at};
+use crate::vocab::Vocabulary;
+
+/// Whether a mention is something to reach or something to keep clear of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// Reach it.
+    Goal,
+    /// Keep clear of it.
+    Avoid,
+}
+
+/// One grounded referring expression.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mention {
+    /// The words of the expression as said.
+    pub words: Vec<String>,
+    /// The referents it may mean, best first, with match scores.
+    pub matches: Vec<Match>,
+    /// Goal or avoidance.
+    pub role: Role,
+    /// A time window said for it, in seconds (`hi` = horizon when only a lower bound was said).
+    pub window: Option<Interval>,
+    /// A stay said for it, in seconds.
+    pub stay: Option<f64>,
+    /// Which sentence it is in.
+    pub sentence: usize,
+}
+
+/// What the instruction says, before any choice among its readings.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Analysis {
+    /// Grounded mentions, in the order said.
+    pub mentions: Vec<Mention>,
+    /// Strict orderings between goal mentions (indices into `mentions`): earlier, later.
+    pub before: Vec<(usize, usize)>,
+    /// Precedences "don't X until Y": (Y, X) as indices, X not reached before Y.
+    pub precedences: Vec<(usize, usize)>,
+    /// How the goals combine, where a cue said so.
+    pub combine: Option<Combine>,
+    /// A safety cue that names no referent ("carefully", "don't knock anything over").
+    pub careful: bool,
+    /// A repetition cue ("keep visiting", "forever").
+    pub repeat: bool,
+    /// Expressions that grounded to nothing (for error messages and LLM repair prompts).
+    pub unknown: Vec<String>,
+}
+
+impl Analysis {
+    /// Indices of the goal mentions.
+    pub fn goal_indices(&self) -> Vec<usize> {
+        (0..self.mentions.len())
+            .filter(|&i| self.mentions[i].role == Role::Goal)
+            .collect()
+    }
+}
+
+/// Scanner state between tokens.
+#[derive(Default)]
+struct Scan {
+    buffer: Vec<String>,
+    negate: bool,
+    avoid: bool,
+    negated_since: Option<usize>,
+    then: bool,
+    first: bool,
+    last: bool,
+    before_of: Option<usize>,
+    after_of: Option<usize>,
+    /// A sentence-initial "after"/"before": (is_after, the mention it introduced)
+    clause: Option<(bool, Option<usize>)>,
+    until_of: Option<usize>,
+    pending_time: Option<TimeCue>,
+    stay_verb: bool,
+    sentence: usize,
+    sentence_start: usize,
+}
+
+/// Analyses an instruction against a scene's vocabulary.
+pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
+    let t = tokens(instruction);
+    let mut a = Analysis::default();
+    let mut s = Scan::default();
+    let mut i = 0;
+    while i < t.len() {
+        if let Some((cue, n)) = time_at(&t, i, vocab.dt) {
+            flush(vocab, &mut a, &mut s);
+            attach_time(vocab, &mut a, &mut s, cue);
+            i += n;
+            continue;
+        }
+        if is_punct(&t[i]) {
+            flush(vocab, &mut a, &mut s);
+            if t[i] != "," {
+                end_sentence(&mut s, a.mentions.len());
+            } else {
+                s.negate = s.negate && s.negated_since.is_none();
+            }
+            i += 1;
+            continue;
+        }
+        if let Some((cue, n)) = phrase_at(&t, i) {
+            flush(vocab, &mut a, &mut s);
+            let at_clause_start =
+                i == 0 || is_punct(&t[i - 1]) || s.sentence_start == a.mentions.len();
+            apply_cue(&mut a, &mut s, cue, at_clause_start);
+            i += n;
+            continue;
+        }
+        let w = t[i].as_str();
+        if VERBS.contains(&w) {
+            flush(vocab, &mut a, &mut s);
+            if STAY_VERBS.contains(&w) {
+                s.stay_verb = true;
+            }
+            // a new verb after an avoided referent starts a positive clause ("avoid X and go to Y")
+            if s.negated_since.is_some() && !matches!(w, "to" | "by" | "at" | "near" | "close" | "around") {
+                s.negate = false;
+                s.avoid = false;
+                s.negated_since = None;
+            }
+            i += 1;
+            continue;
+        }
+        s.buffer.push(t[i].clone());
+        i += 1;
+    }
+    flush(vocab, &mut a, &mut s);
+    a
+}
+
+fn end_sentence(s: &mut Scan, mentions: usize) {
+    let sentence = s.sentence + 1;
+    *s = Scan {
+        sentence,
+        sentence_start: mentions,
+        ..Scan::default()
+    };
+}
+
+fn apply_cue(a: &mut Analysis, s: &mut Scan, cue: Cue, at_clause_start: bool) {
+    let last_goal = a.goal_indices().last().copied();
+    match cue {
+        Cue::Then => {
+            s.then = true;
+            clear_negation(s);
+        }
+        Cue::Before | Cue::After => {
+            let is_after = cue == Cue::After;
+            let last_in_sentence = last_goal.filter(|&g| g >= s.sentence_start);
+            match (last_in_sentence, s.negated_since) {
+                (Some(g), Some(_)) if !is_after && a.mentions[g].role == Role::Avoid => {
+                    // "don't go to X before Y" = "don't go to X until Y"
+                    s.until_of = Some(g);
+                    clear_negation(s);
+                }
+                (Some(g), _) if !at_clause_start => {
+                    if is_after {
+                        s.after_of = Some(g);
+                    } else {
+                        s.before_of = Some(g);
+                    }
+                    clear_negation(s);
+                }
+                _ => s.clause = Some((is_after, None)),
+            }
+        }
+        Cue::First => s.first = true,
+        Cue::Last => s.last = true,
+        Cue::AnyOrder => a.combine = Some(Combine::All),
+        Cue::Or => {
+            if a.combine.is_none() {
+                a.combine = Some(Combine::Any);
+            }
+        }
+        Cue::And => {
+            // a list continues the current role; nothing else to do
+        }
+        Cue::Not => {
+            s.negate = true;
+            s.negated_since = None;
+        }
+        Cue::Avoid => {
+            s.avoid = true;
+            s.negated_since = None;
+        }
+        Cue::Until => {
+            let negated = a
+                .mentions
+                .iter()
+                .rposition(|m| m.role == Role::Avoid)
+                .filter(|&m| m >= s.sentence_start);
+            if let Some(m) = negated {
+                s.until_of = Some(m);
+            }
+            clear_negation(s);
+        }
+        Cue::Careful => {
+            if s.negate || s.avoid || cue == Cue::Careful {
+                a.careful = true;
+            }
+        }
+        Cue::Repeat => a.repeat = true,
+        Cue::Verb => {}
+    }
+}
+
+fn clear_negation(s: &mut Scan) {
+    s.negate = false;
+    s.avoid = false;
+    s.negated_since = None;
+}
+
+fn attach_time(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan, cue: TimeCue) {
+    let target = a
+        .mentions
+        .iter()
+        .rposition(|m| m.role == Role::Goal)
+        .filter(|&m| m >= s.sentence_start);
+    match target {
+        Some(m) => set_time(vocab, &mut a.mentions[m], cue, s.stay_verb),
+        None => s.pending_time = Some(cue),
+    }
+    s.stay_verb = false;
+}
+
+fn set_time(vocab: &Vocabulary, m: &mut Mention, cue: TimeCue, stay_verb: bool) {
+    match cue {
+        TimeCue::Stay(d) => m.stay = Some(vocab.snap(d)),
+        TimeCue::Window { lo, hi } if stay_verb && lo.is_none() => {
+            // "stay there within 2 s" is rare; "hold it 2 s" reads as a stay
+            m.stay = hi.map(|h| vocab.snap(h));
+        }
+        TimeCue::Window { lo, hi } => {
+            let lo = vocab.snap(lo.unwrap_or(0.0));
+            let hi = vocab.snap(hi.unwrap_or(vocab.horizon));
+            m.window = Some(Interval::new(lo.min(hi), hi.max(lo)));
+        }
+    }
+}
+
+fn flush(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan) {
+    if s.buffer.is_empty() {
+        return;
+    }
+    let words = std::mem::take(&mut s.buffer);
+    let matches = ground_expression(vocab, &words);
+    if matches.is_empty() {
+        let content: Vec<&String> = words.iter().filter(|w| w.len() > 2).collect();
+        if !content.is_empty() {
+            a.unknown.push(words.join(" "));
+        }
+        return;
+    }
+    let role = if s.negate || s.avoid { Role::Avoid } else { Role::Goal };
+    let idx = a.mentions.len();
+    let mut m = Mention {
+        words,
+        matches,
+        role,
+        window: None,
+        stay: None,
+        sentence: s.sentence,
+    };
+    if role == Role::Goal {
+        if let Some(cue) = s.pending_time.take() {
+            set_time(vocab, &mut m, cue, s.stay_verb);
+        }
+    }
+    a.mentions.push(m);
+    if role == Role::Avoid {
+        s.negated_since = Some(idx);
+        return;
+    }
+    relate(a, s, idx);
+}
+
+/// Records the ordering cues that the new goal mention `idx` completes.
+fn relate(a: &mut Analysis, s: &mut Scan, idx: usize) {
+    let previous: Vec<usize> = a
+        .goal_indices()
+        .into_iter()
+        .filter(|&g| g < idx)
+        .collect();
+    if let Some(x) = s.until_of.take() {
+        // "don't go to X until Y": X becomes a goal that waits for Y
+        a.mentions[x].role = Role::Goal;
+        a.precedences.push((idx, x));
+        return;
+    }
+    if let Some((is_after, first)) = s.clause {
+        match first {
+            None => s.clause = Some((is_after, Some(idx))),
+            Some(f) => {
+                let pair = if is_after { (f, idx) } else { (idx, f) };
+                a.before.push(pair);
+                s.clause = None;
+            }
+        }
+        s.then = false;
+        return;
+    }
+    if let Some(g) = s.before_of.take() {
+        a.before.push((g, idx));
+    } else if let Some(g) = s.after_of.take() {
+        a.before.push((idx, g));
+    } else if s.first {
+        let in_sentence: Vec<usize> = previous.iter().copied().filter(|&g| g >= s.sentence_start).collect();
+        if let Some(&g) = in_sentence.first() {
+            a.before.push((idx, g));
+        }
+        s.first = false;
+        if in_sentence.is_empty() {
+            s.then = false;
+            return;
+        }
+    } else if s.then || s.last {
+        if let Some(&g) = previous.last() {
+            a.before.push((g, idx));
+        }
+    }
+    s.then = false;
+    s.last = false;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vocab::fixtures;
+
+    fn city(text: &str) -> (Vocabulary, Analysis) {
+        let v = Vocabulary::from_scene(&fixtures::city());
+        let a = analyse(&v, text);
+        (v, a)
+    }
+
+    fn top(a: &Analysis, i: usize) -> &str {
+        &a.mentions[i].matches[0].id
+    }
+
+    #[test]
+    fn then_orders_goals_and_never_marks_an_avoidance() {
+        let (_, a) = city("go to the bank and then the cafe on Main Street, but never pass the school");
+        assert_eq!(a.mentions.len(), 3);
+        assert_eq!(top(&a, 0), "bank_of_america");
+        assert_eq!(top(&a, 1), "blue_bottle");
+        assert_eq!(a.mentions[2].role, Role::Avoid);
+        assert_eq!(top(&a, 2), "lincoln_school");
+        assert_eq!(a.before, vec![(0, 1)]);
+    }
+
+    #[test]
+    fn dont_until_becomes_a_precedence() {
+        let (_, a) = city("don't go to the pharmacy until you've been to the post office");
+        assert_eq!(a.mentions.len(), 2);
+        assert!(a.mentions.iter().all(|m| m.role == Role::Goal));
+        assert_eq!(a.precedences, vec![(1, 0)]);
+    }
+
+    #[test]
+    fn keep_visiting_forever_is_a_repetition() {
+        let (_, a) = city("keep visiting the library and the park forever");
+        assert!(a.repeat);
+        assert_eq!(a.goal_indices().len(), 2);
+    }
+
+    #[test]
+    fn after_at_the_start_orders_the_two_clauses() {
+        let (_, a) = city("After you stop at the post office, head to the library.");
+        assert_eq!(a.before, vec![(0, 1)]);
+        let (_, b) = city("visit the park after the library");
+        assert_eq!(b.before, vec![(1, 0)]);
+        let (_, c) = city("go to the park, but first the bank");
+        assert_eq!(c.before, vec![(1, 0)]);
+    }
+
+    #[test]
+    fn or_makes_alternatives_and_any_order_a_conjunction() {
+        let (_, a) = city("go to the pharmacy or the post office");
+        assert_eq!(a.combine, Some(Combine::Any));
+        let (_, b) = city("visit the library and the park in any order");
+        assert_eq!(b.combine, Some(Combine::All));
+    }
+
+    #[test]
+    fn time_phrases_attach_to_their_goal() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        let a = analyse(&v, "reach the blue cube within 2 seconds and hold it there for 0.5 s");
+        assert_eq!(a.mentions[0].window, Some(Interval::new(0.0, 2.0)));
+        assert_eq!(a.mentions[0].stay, Some(0.5));
+        let b = analyse(&v, "Between 1 and 2 seconds, touch the green cylinder.");
+        assert_eq!(b.mentions[0].window, Some(Interval::new(1.0, 2.0)));
+    }
+
+    #[test]
+    fn safety_words_without_a_referent_set_the_careful_flag() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        let a = analyse(&v, "carefully pick the blue cube, don't knock anything over");
+        assert!(a.careful);
+        assert_eq!(a.mentions.len(), 1);
+        let b = analyse(&v, "go to the blue cube and avoid the red balls");
+        assert_eq!(b.mentions[1].role, Role::Avoid);
+        assert_eq!(b.mentions[1].matches.len(), 2);
+    }
+}
