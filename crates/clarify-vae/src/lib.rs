@@ -1,14 +1,23 @@
-pub fn add(left: u64, right: u64) -> u64 {
-    left + right
-}
+//! The grammar VAE over task specifications (paper §III-C, §IV; Kusner et al. 2017).
+//!
+//! ```text
+//!   formula ──grammar──▶ production sequence ──encoder (BiLSTM)──▶ μ, log σ² ∈ R^16
+//!   z ──decoder (GRU, masked by a non-terminal stack)──▶ production sequence ──▶ formula
+//! ```
+//!
+//! Every kernel is hand-written on the `gemm` crate with manual backpropagation and checked
+//! against finite differences. Modules: `model` (config, weights), `lstm`, `gru`, `encoder`,
+//! `decoder` (teacher forcing and masked decoding), `objective` (ELBO, free bits, batch split
+//! over threads), `adam`, `train`, `checkpoint` (safetensors), `codec` (the public API).
+
+pub mod adam;
+pub mod decoder;
+pub mod encoder;
+pub mod gru;
+pub mod linalg;
+pub mod lstm;
+pub mod model;
+pub mod objective;
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn it_works() {
-        let result = add(2, 2);
-        assert_eq!(result, 4);
-    }
-}
+mod gradcheck;
