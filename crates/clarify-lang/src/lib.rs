@@ -24,3 +24,5 @@ pub mod sketch;
 pub mod instruction;
 pub mod lexicon;
 pub mod timing;
+pub mod constraints;
+pub mod candidates;
