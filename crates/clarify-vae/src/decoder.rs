@@ -266,12 +266,14 @@ pub enum Choice<'a, R: Rng> {
 
 /// Masked decoding with a stack of non-terminals (Kusner et al. 2017): every output is a
 /// complete derivation of `grammar` of at most `max_len` productions, because a production is
-/// allowed only if the derivation can still be completed in the steps left.
+/// allowed only if the derivation can still be completed in the steps left. Slots at or beyond
+/// `slots` are masked out too, so every output grounds in a scene with that many propositions.
 pub fn decode_masked<R: Rng>(
     w: &Weights,
     grammar: &Grammar,
     z: &[f32],
     max_len: usize,
+    slots: usize,
     mut choice: Choice<'_, R>,
 ) -> Vec<Vec<usize>> {
     let d = w.dec_init.0.cols;
@@ -328,7 +330,9 @@ pub fn decode_masked<R: Rng>(
             let budget = max_len - t;
             let mut best = (usize::MAX, f32::NEG_INFINITY);
             for tok in grammar.allowed(nt) {
-                if grammar.min_completion(tok) + rest > budget {
+                if grammar.min_completion(tok) + rest > budget
+                    || crate::codec::slot_beyond(grammar, tok, slots)
+                {
                     continue;
                 }
                 let mut score = logits[j * v + tok];

@@ -11,6 +11,9 @@
 //! over threads), `adam`, `train`, `checkpoint` (safetensors), `codec` (the public API).
 
 pub mod adam;
+pub mod checkpoint;
+pub mod codec;
+pub mod corpus;
 pub mod decoder;
 pub mod encoder;
 pub mod gru;
@@ -18,6 +21,12 @@ pub mod linalg;
 pub mod lstm;
 pub mod model;
 pub mod objective;
+pub mod train;
+
+pub use codec::{SceneCodec, Vae, VaeError};
+pub use corpus::VaeDomain;
+pub use model::ModelConfig;
+pub use train::{TrainOptions, TrainReport, train};
 
 #[cfg(test)]
 mod gradcheck;

@@ -221,6 +221,12 @@ impl Grammar {
     }
 }
 
+/// Seconds of a tick count, rounded to 1e-9 s as the template sampler writes them, so decimal
+/// grids round-trip exactly (0.05 · 63 = 3.15, not 3.1500000000000004).
+fn seconds(ticks: usize, dt: f64) -> f64 {
+    (ticks as f64 * dt * 1e9).round() / 1e9
+}
+
 /// A cursor over a token sequence that rebuilds the formula by recursive descent.
 struct Reader<'a> {
     grammar: &'a Grammar,
@@ -284,11 +290,11 @@ impl Reader<'_> {
             Rule::Bounded => {
                 let lo = self.steps(NonTerminal::Lo)?;
                 let len = self.steps(NonTerminal::Len)?;
-                Ok(Interval::new(lo as f64 * dt, (lo + len) as f64 * dt))
+                Ok(Interval::new(seconds(lo, dt), seconds(lo + len, dt)))
             }
             Rule::From => {
                 let lo = self.steps(NonTerminal::Lo)?;
-                Ok(Interval::new(lo as f64 * dt, f64::INFINITY))
+                Ok(Interval::new(seconds(lo, dt), f64::INFINITY))
             }
             other => Err(self.bad(format!("expected an interval, found {other:?}"))),
         }
