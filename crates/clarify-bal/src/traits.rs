@@ -111,3 +111,125 @@ pub trait SpecPlanner {
     /// Plans a trajectory for `spec` (paper eq. 4).
     fn plan(&mut self, spec: &Spec) -> Result<Self::Plan, BoxError>;
 }
+
+// Forwarding impls, so the episode loop can own its backends (a server keeps them in boxes)
+// or borrow them (`run_episode` takes `&mut` references).
+
+impl<T: LanguageModule + ?Sized> LanguageModule for &mut T {
+    fn propose(&mut self, instruction: &str) -> Result<Vec<Candidate>, BoxError> {
+        (**self).propose(instruction)
+    }
+    fn ask(&mut self, best: &Spec, challenger: &Spec, dialogue: &[Turn]) -> Result<Question, BoxError> {
+        (**self).ask(best, challenger, dialogue)
+    }
+    fn score(
+        &mut self,
+        best: &Spec,
+        challenger: &Spec,
+        question: &Question,
+        answer: &str,
+    ) -> Result<(f64, f64), BoxError> {
+        (**self).score(best, challenger, question, answer)
+    }
+    fn regenerate(
+        &mut self,
+        instruction: &str,
+        dialogue: &[Turn],
+        current: &[Candidate],
+        challenger: &Spec,
+    ) -> Result<Vec<Candidate>, BoxError> {
+        (**self).regenerate(instruction, dialogue, current, challenger)
+    }
+    fn ground(&self, spec: &Spec) -> Option<Spec> {
+        (**self).ground(spec)
+    }
+}
+
+impl<T: LanguageModule + ?Sized> LanguageModule for Box<T> {
+    fn propose(&mut self, instruction: &str) -> Result<Vec<Candidate>, BoxError> {
+        (**self).propose(instruction)
+    }
+    fn ask(&mut self, best: &Spec, challenger: &Spec, dialogue: &[Turn]) -> Result<Question, BoxError> {
+        (**self).ask(best, challenger, dialogue)
+    }
+    fn score(
+        &mut self,
+        best: &Spec,
+        challenger: &Spec,
+        question: &Question,
+        answer: &str,
+    ) -> Result<(f64, f64), BoxError> {
+        (**self).score(best, challenger, question, answer)
+    }
+    fn regenerate(
+        &mut self,
+        instruction: &str,
+        dialogue: &[Turn],
+        current: &[Candidate],
+        challenger: &Spec,
+    ) -> Result<Vec<Candidate>, BoxError> {
+        (**self).regenerate(instruction, dialogue, current, challenger)
+    }
+    fn ground(&self, spec: &Spec) -> Option<Spec> {
+        (**self).ground(spec)
+    }
+}
+
+impl<P, T: User<P> + ?Sized> User<P> for &mut T {
+    fn answer(&mut self, question: &Question, dialogue: &[Turn]) -> Result<String, BoxError> {
+        (**self).answer(question, dialogue)
+    }
+    fn approves(&mut self, plan: &P) -> Result<bool, BoxError> {
+        (**self).approves(plan)
+    }
+}
+
+impl<T: LatentCodec + ?Sized> LatentCodec for &T {
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn encode(&self, specs: &[Spec]) -> Result<Vec<Vec<f64>>, BoxError> {
+        (**self).encode(specs)
+    }
+    fn decode(&self, points: &[Vec<f64>]) -> Result<Vec<Option<Spec>>, BoxError> {
+        (**self).decode(points)
+    }
+}
+
+impl<T: LatentCodec + ?Sized> LatentCodec for Box<T> {
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn encode(&self, specs: &[Spec]) -> Result<Vec<Vec<f64>>, BoxError> {
+        (**self).encode(specs)
+    }
+    fn decode(&self, points: &[Vec<f64>]) -> Result<Vec<Option<Spec>>, BoxError> {
+        (**self).decode(points)
+    }
+}
+
+impl<T: LatentCodec + ?Sized> LatentCodec for std::sync::Arc<T> {
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn encode(&self, specs: &[Spec]) -> Result<Vec<Vec<f64>>, BoxError> {
+        (**self).encode(specs)
+    }
+    fn decode(&self, points: &[Vec<f64>]) -> Result<Vec<Option<Spec>>, BoxError> {
+        (**self).decode(points)
+    }
+}
+
+impl<T: SpecPlanner + ?Sized> SpecPlanner for &mut T {
+    type Plan = T::Plan;
+    fn plan(&mut self, spec: &Spec) -> Result<Self::Plan, BoxError> {
+        (**self).plan(spec)
+    }
+}
+
+impl<T: SpecPlanner + ?Sized> SpecPlanner for Box<T> {
+    type Plan = T::Plan;
+    fn plan(&mut self, spec: &Spec) -> Result<Self::Plan, BoxError> {
+        (**self).plan(spec)
+    }
+}

@@ -1,0 +1,838 @@
+//! The episode as a state machine, one round of Algorithm 1 at a time, so a terminal or web
+//! front end can stand in for the user: `next_prompt` says what the loop waits for (approval of
+//! a plan, an answer to a question, or nothing: finished), `approve` and `give_answer` supply it.
+
+use std::collections::VecDeque;
+use std::time::Instant;
+
+use clarify_logic::Spec;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::{EpisodeConfig, EpisodeResult, StageTimings};
+use crate::acquisition::{best_by_mean, choose_challenger, posterior_entropy};
+use crate::error::BalError;
+use crate::gp::{GaussianProcess, GpConfig, Hyperparameters, Observation};
+use crate::journal::{
+    CandidateRecord, EndRecord, GpRecord, HeaderRecord, JOURNAL_VERSION, Journal,
+    JournalContents, ObservationKind, ObservationRecord, QueryRecord, Record, RoundRecord,
+    SpecRecord,
+};
+use crate::pool::{build_pool, canonical_formula, checked_points};
+use crate::stopping::{EntropyPlateau, StopMode, StopReason};
+use crate::traits::{Candidate, LanguageModule, LatentCodec, PlanSummary, Question, SpecPlanner, Turn};
+
+/// What the episode waits for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Prompt {
+    /// The user's verdict on the plan of φ_best ([`EpisodeState::current_plan`]).
+    Approval {
+        /// Round t.
+        round: usize,
+        /// φ_best.
+        spec: Spec,
+        /// Its canonical formula.
+        formula: String,
+    },
+    /// An answer to a clarification question.
+    Question {
+        /// Round t.
+        round: usize,
+        /// The question Q_t.
+        question: Question,
+        /// φ_best.
+        best: Spec,
+        /// φ_query.
+        challenger: Spec,
+    },
+    /// Nothing: the episode is over.
+    Finished {
+        /// Why.
+        reason: StopReason,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    NeedRound,
+    AwaitApproval,
+    AwaitAnswer,
+    Finished,
+}
+
+impl Phase {
+    fn describe(self) -> &'static str {
+        match self {
+            Phase::NeedRound => "between rounds",
+            Phase::AwaitApproval => "waiting for approval of a plan",
+            Phase::AwaitAnswer => "waiting for an answer",
+            Phase::Finished => "finished",
+        }
+    }
+}
+
+struct Query {
+    spec: Spec,
+    point: Vec<f64>,
+    question: Question,
+    record: QueryRecord,
+}
+
+/// The round in progress.
+struct RoundWork {
+    gp: GaussianProcess,
+    gp_record: GpRecord,
+    best: SpecRecord,
+    best_point: Vec<f64>,
+    best_mean: f64,
+    entropy: f64,
+    pending_stop: Option<StopReason>,
+    plan: Option<serde_json::Value>,
+    plan_error: Option<String>,
+    approved: Option<bool>,
+    query: Option<Query>,
+    candidates: Vec<CandidateRecord>,
+    timings: StageTimings,
+}
+
+/// One episode of Algorithm 1, driven step by step.
+pub struct EpisodeState<L, C, P: SpecPlanner> {
+    language: L,
+    codec: C,
+    planner: P,
+    instruction: String,
+    config: EpisodeConfig,
+    candidates: Vec<Candidate>,
+    candidate_points: Vec<Vec<f64>>,
+    answers: Vec<ObservationRecord>,
+    dialogue: Vec<Turn>,
+    plateau: EntropyPlateau,
+    round: usize,
+    phase: Phase,
+    work: Option<RoundWork>,
+    /// The last plan, keyed by the formula it was made for (φ_best often stays put).
+    plan: Option<(String, Result<P::Plan, String>)>,
+    warm: Option<Hyperparameters>,
+    timings: StageTimings,
+    journal: Option<Journal>,
+    replay: VecDeque<RoundRecord>,
+    replay_final_approval: Option<bool>,
+    replayed: usize,
+    reason: Option<StopReason>,
+    final_approval: Option<bool>,
+    last_best: Option<SpecRecord>,
+}
+
+fn ms(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// Drops candidates with a non-finite prior, clamps priors to [0, 1] and removes repeats of a
+/// formula (keeping the first, i.e. the better-ranked).
+fn sanitise(candidates: Vec<Candidate>) -> Vec<Candidate> {
+    let mut seen = std::collections::HashSet::new();
+    candidates
+        .into_iter()
+        .filter(|c| c.prior.is_finite())
+        .filter(|c| seen.insert(canonical_formula(&c.spec)))
+        .map(|c| Candidate {
+            prior: c.prior.clamp(0.0, 1.0),
+            spec: c.spec,
+        })
+        .collect()
+}
+
+fn spec_record(spec: &Spec) -> SpecRecord {
+    SpecRecord {
+        formula: canonical_formula(spec),
+        spec: spec.clone(),
+    }
+}
+
+impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
+    /// Starts an episode: the language module proposes C_0 (Algorithm 1, line 1), which is
+    /// encoded and journaled.
+    pub fn new(
+        mut language: L,
+        codec: C,
+        planner: P,
+        instruction: &str,
+        config: EpisodeConfig,
+        journal: Option<Journal>,
+    ) -> Result<Self, BalError> {
+        config.validate()?;
+        let t = Instant::now();
+        let proposed = language.propose(instruction).map_err(|source| BalError::Language {
+            stage: "propose candidates",
+            source,
+        })?;
+        let language_ms = ms(t);
+        let candidates = sanitise(proposed);
+        let mut state = Self::with_candidates(language, codec, planner, instruction, config, candidates, journal)?;
+        state.timings.language_ms += language_ms;
+        Ok(state)
+    }
+
+    /// Continues the episode recorded in `previous` (see [`super::resume_episode`]): C_0 comes
+    /// from the journal, and the recorded rounds are replayed as the loop reaches them.
+    pub fn resume(
+        language: L,
+        codec: C,
+        planner: P,
+        previous: JournalContents,
+        journal: Option<Journal>,
+    ) -> Result<Self, BalError> {
+        let header = previous.header;
+        let candidates = header.candidates.iter().map(CandidateRecord::to_candidate).collect();
+        let mut state = Self::with_candidates(
+            language,
+            codec,
+            planner,
+            &header.instruction,
+            header.config,
+            candidates,
+            journal,
+        )?;
+        state.replay = previous.rounds.into();
+        state.replay_final_approval = previous.end.and_then(|e| e.approved);
+        Ok(state)
+    }
+
+    fn with_candidates(
+        language: L,
+        codec: C,
+        planner: P,
+        instruction: &str,
+        config: EpisodeConfig,
+        candidates: Vec<Candidate>,
+        journal: Option<Journal>,
+    ) -> Result<Self, BalError> {
+        config.validate()?;
+        if candidates.is_empty() {
+            return Err(BalError::NoCandidates {
+                instruction: instruction.to_string(),
+            });
+        }
+        let plateau = EntropyPlateau::new(config.patience, config.min_entropy_decrease);
+        let mut state = EpisodeState {
+            language,
+            codec,
+            planner,
+            instruction: instruction.to_string(),
+            config,
+            candidates: Vec::new(),
+            candidate_points: Vec::new(),
+            answers: Vec::new(),
+            dialogue: Vec::new(),
+            plateau,
+            round: 0,
+            phase: Phase::NeedRound,
+            work: None,
+            plan: None,
+            warm: None,
+            timings: StageTimings::default(),
+            journal,
+            replay: VecDeque::new(),
+            replay_final_approval: None,
+            replayed: 0,
+            reason: None,
+            final_approval: None,
+            last_best: None,
+        };
+        let mut t = StageTimings::default();
+        state.candidate_points = state.encode(&candidates, &mut t)?;
+        state.candidates = candidates;
+        state.timings.add(&t);
+        let header = Record::Header(HeaderRecord {
+            version: JOURNAL_VERSION,
+            instruction: state.instruction.clone(),
+            config: state.config.clone(),
+            candidates: state.candidates.iter().map(CandidateRecord::of).collect(),
+        });
+        state.journal_write(&header)?;
+        Ok(state)
+    }
+
+    fn journal_write(&mut self, record: &Record) -> Result<(), BalError> {
+        match self.journal.as_mut() {
+            Some(j) => j.write(record),
+            None => Ok(()),
+        }
+    }
+
+    fn encode(&self, candidates: &[Candidate], t: &mut StageTimings) -> Result<Vec<Vec<f64>>, BalError> {
+        let specs: Vec<Spec> = candidates.iter().map(|c| c.spec.clone()).collect();
+        let start = Instant::now();
+        let points = self.codec.encode(&specs).map_err(|source| BalError::Codec {
+            stage: "encode",
+            source,
+        })?;
+        t.vae_ms += ms(start);
+        checked_points(points, specs.len(), self.codec.dim())
+    }
+
+    /// What the episode waits for now, doing the next round's computation when needed.
+    pub fn next_prompt(&mut self) -> Result<Prompt, BalError> {
+        loop {
+            match self.phase {
+                Phase::NeedRound => self.begin_round()?,
+                Phase::AwaitApproval => match self.replayed_approval() {
+                    Some(v) => self.apply_approval(v)?,
+                    None => return Ok(self.prompt()),
+                },
+                Phase::AwaitAnswer => match self.replayed_answer() {
+                    Some(a) => self.apply_answer(&a)?,
+                    None => return Ok(self.prompt()),
+                },
+                Phase::Finished => return Ok(self.prompt()),
+            }
+        }
+    }
+
+    fn prompt(&self) -> Prompt {
+        match (self.phase, self.work.as_ref()) {
+            (Phase::AwaitApproval, Some(w)) => Prompt::Approval {
+                round: self.round,
+                spec: w.best.spec.clone(),
+                formula: w.best.formula.clone(),
+            },
+            (
+                Phase::AwaitAnswer,
+                Some(RoundWork {
+                    query: Some(q),
+                    best,
+                    ..
+                }),
+            ) => Prompt::Question {
+                round: self.round,
+                question: q.question.clone(),
+                best: best.spec.clone(),
+                challenger: q.spec.clone(),
+            },
+            _ => Prompt::Finished {
+                reason: self.reason.unwrap_or(StopReason::BudgetExhausted),
+            },
+        }
+    }
+
+    /// The user's verdict on the current plan; returns what the episode waits for next.
+    pub fn approve(&mut self, approved: bool) -> Result<Prompt, BalError> {
+        if self.phase != Phase::AwaitApproval {
+            return Err(BalError::WrongPhase {
+                operation: "approve a plan",
+                phase: self.phase.describe(),
+            });
+        }
+        // A live verdict ends any replay: the journal no longer describes this episode.
+        self.diverge();
+        self.apply_approval(approved)?;
+        self.next_prompt()
+    }
+
+    /// The user's answer to the current question; returns what the episode waits for next.
+    pub fn give_answer(&mut self, answer: &str) -> Result<Prompt, BalError> {
+        if self.phase != Phase::AwaitAnswer {
+            return Err(BalError::WrongPhase {
+                operation: "answer a question",
+                phase: self.phase.describe(),
+            });
+        }
+        self.diverge();
+        self.apply_answer(answer)?;
+        self.next_prompt()
+    }
+
+    /// Whether the user should still be asked to approve the final plan (auto and budget modes).
+    pub fn needs_final_approval(&self) -> bool {
+        self.phase == Phase::Finished
+            && self.config.stop != StopMode::Approval
+            && self.final_approval.is_none()
+            && self.current_plan().is_some()
+    }
+
+    /// Records the user's verdict on the final plan (auto and budget modes).
+    pub fn record_final_approval(&mut self, approved: bool) -> Result<(), BalError> {
+        if self.phase != Phase::Finished {
+            return Err(BalError::WrongPhase {
+                operation: "record the final verdict",
+                phase: self.phase.describe(),
+            });
+        }
+        self.final_approval = Some(approved);
+        Ok(())
+    }
+
+    /// The plan of the current φ_best, if it has been planned and the planner succeeded.
+    pub fn current_plan(&self) -> Option<&P::Plan> {
+        let best = self.work.as_ref().map(|w| &w.best).or(self.last_best.as_ref())?;
+        match &self.plan {
+            Some((formula, Ok(plan))) if *formula == best.formula => Some(plan),
+            _ => None,
+        }
+    }
+
+    /// The current φ_best, once a round has been computed.
+    pub fn current_best(&self) -> Option<&Spec> {
+        self.work
+            .as_ref()
+            .map(|w| &w.best.spec)
+            .or(self.last_best.as_ref().map(|b| &b.spec))
+    }
+
+    /// The dialogue so far.
+    pub fn dialogue(&self) -> &[Turn] {
+        &self.dialogue
+    }
+
+    /// The current candidate set C_t.
+    pub fn candidates(&self) -> &[Candidate] {
+        &self.candidates
+    }
+
+    /// Round t (questions answered so far).
+    pub fn round(&self) -> usize {
+        self.round
+    }
+
+    /// The instruction I_0.
+    pub fn instruction(&self) -> &str {
+        &self.instruction
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EpisodeConfig {
+        &self.config
+    }
+
+    /// Milliseconds per stage so far.
+    pub fn timings(&self) -> &StageTimings {
+        &self.timings
+    }
+
+    /// Whether the episode is over.
+    pub fn is_finished(&self) -> bool {
+        self.phase == Phase::Finished
+    }
+
+    fn observations(&self) -> Vec<Observation> {
+        // Priors of the current candidates (replaced every round) plus every answer so far.
+        let priors = self
+            .candidates
+            .iter()
+            .zip(&self.candidate_points)
+            .map(|(c, z)| Observation {
+                point: z.clone(),
+                value: c.prior,
+                noise_var: self.config.prior_noise_var,
+            });
+        let answers = self.answers.iter().map(|o| Observation {
+            point: o.point.clone(),
+            value: o.value,
+            noise_var: o.noise_var,
+        });
+        priors.chain(answers).collect()
+    }
+
+    fn round_seed(&self, salt: u64) -> u64 {
+        self.config
+            .seed
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add((self.round as u64) << 8 | salt)
+    }
+
+    /// Algorithm 1, lines 3–6: fit, φ_best, plan, stopping test.
+    fn begin_round(&mut self) -> Result<(), BalError> {
+        let mut timings = StageTimings::default();
+        let t = Instant::now();
+        let gp_config = GpConfig {
+            seed: self.round_seed(1),
+            ..self.config.gp.clone()
+        };
+        let gp = GaussianProcess::fit_warm(&self.observations(), &gp_config, self.warm.as_ref())?;
+        let predictions = gp.predict(&self.candidate_points)?;
+        let best_index = best_by_mean(&predictions).ok_or(BalError::NoCandidates {
+            instruction: self.instruction.clone(),
+        })?;
+        let cov = gp.joint_covariance(&self.candidate_points)?;
+        let entropy = posterior_entropy(&cov, self.candidate_points.len());
+        timings.gp_ms += ms(t);
+        self.warm = Some(gp.hyperparameters().clone());
+        let plateau = self.plateau.observe(entropy);
+        let pending_stop = if self.round >= self.config.budget {
+            Some(StopReason::BudgetExhausted)
+        } else if self.config.stop == StopMode::Auto && plateau {
+            Some(StopReason::EntropyPlateau)
+        } else {
+            None
+        };
+        let gp_record = GpRecord {
+            hyperparameters: gp.hyperparameters().clone(),
+            fit: gp.report().clone(),
+            n_observations: gp.n_observations(),
+            answer_noise: gp.observation_noise(self.config.answer_noise_var),
+        };
+        let best = &self.candidates[best_index];
+        self.work = Some(RoundWork {
+            gp,
+            gp_record,
+            best: spec_record(&best.spec),
+            best_point: self.candidate_points[best_index].clone(),
+            best_mean: predictions[best_index].mean,
+            entropy,
+            pending_stop,
+            plan: None,
+            plan_error: None,
+            approved: None,
+            query: None,
+            candidates: self.candidates.iter().map(CandidateRecord::of).collect(),
+            timings,
+        });
+        if self.config.stop == StopMode::Approval {
+            self.plan_best()?;
+            if self.current_plan().is_some() {
+                self.phase = Phase::AwaitApproval;
+                return Ok(());
+            }
+        }
+        self.after_verdict()
+    }
+
+    /// Plans φ_best (eq. 4) unless the cached plan is for the same formula.
+    fn plan_best(&mut self) -> Result<(), BalError> {
+        let Some(work) = self.work.as_mut() else {
+            return Ok(());
+        };
+        let cached = matches!(&self.plan, Some((f, _)) if *f == work.best.formula);
+        if !cached {
+            let t = Instant::now();
+            let result = self.planner.plan(&work.best.spec).map_err(|e| e.to_string());
+            work.timings.planning_ms += ms(t);
+            self.plan = Some((work.best.formula.clone(), result));
+        }
+        match &self.plan {
+            Some((_, Ok(plan))) => {
+                work.plan = Some(plan.summary());
+                work.plan_error = None;
+            }
+            Some((_, Err(e))) => {
+                work.plan = None;
+                work.plan_error = Some(e.clone());
+            }
+            None => {}
+        }
+        Ok(())
+    }
+
+    fn apply_approval(&mut self, approved: bool) -> Result<(), BalError> {
+        if let Some(w) = self.work.as_mut() {
+            w.approved = Some(approved);
+        }
+        if approved {
+            return self.finish(StopReason::Approved);
+        }
+        self.after_verdict()
+    }
+
+    /// The plan was not approved (or not asked about): stop if a test fired, else query.
+    fn after_verdict(&mut self) -> Result<(), BalError> {
+        match self.work.as_ref().and_then(|w| w.pending_stop) {
+            Some(reason) => self.finish(reason),
+            None => self.prepare_question(),
+        }
+    }
+
+    /// Algorithm 1, lines 7–8: the challenger over Z_t and the question.
+    fn prepare_question(&mut self) -> Result<(), BalError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.round_seed(2));
+        let Some(work) = self.work.as_mut() else {
+            return Ok(());
+        };
+        let pairs: Vec<(Spec, Vec<f64>)> = self
+            .candidates
+            .iter()
+            .zip(&self.candidate_points)
+            .map(|(c, z)| (c.spec.clone(), z.clone()))
+            .collect();
+        let pool = build_pool(
+            &pairs,
+            &work.best_point,
+            &self.codec,
+            &self.language,
+            &self.config.pool,
+            &mut rng,
+        )?;
+        work.timings.vae_ms += pool.vae_ms;
+        work.timings.language_ms += pool.language_ms;
+        let t = Instant::now();
+        let points: Vec<Vec<f64>> = pool.entries.iter().map(|e| e.point.clone()).collect();
+        let predictions = work.gp.predict(&points)?;
+        let noise = work.gp.observation_noise(self.config.answer_noise_var);
+        let best_formula = work.best.formula.clone();
+        let choice = choose_challenger(&predictions, noise, self.config.lambda, |i| {
+            pool.entries[i].formula == best_formula
+        });
+        work.timings.gp_ms += ms(t);
+        let Some(choice) = choice else {
+            return self.finish(StopReason::NoChallenger);
+        };
+        let entry = &pool.entries[choice.index];
+        let t = Instant::now();
+        let question = self
+            .language
+            .ask(&work.best.spec, &entry.spec, &self.dialogue)
+            .map_err(|source| BalError::Language {
+                stage: "ask a question",
+                source,
+            })?;
+        work.timings.language_ms += ms(t);
+        work.query = Some(Query {
+            spec: entry.spec.clone(),
+            point: entry.point.clone(),
+            question,
+            record: QueryRecord {
+                challenger: spec_record(&entry.spec),
+                origin: entry.origin,
+                alpha: choice.alpha,
+                information_gain: choice.information_gain,
+                mean: predictions[choice.index].mean,
+                variance: predictions[choice.index].variance,
+                pool_size: pool.entries.len(),
+                pool: pool.stats,
+            },
+        });
+        self.phase = Phase::AwaitAnswer;
+        Ok(())
+    }
+
+    /// Algorithm 1, line 10: score the answer, add the observations, regenerate C_{t+1}.
+    fn apply_answer(&mut self, answer: &str) -> Result<(), BalError> {
+        let Some(mut work) = self.work.take() else {
+            return Err(BalError::WrongPhase {
+                operation: "answer a question",
+                phase: self.phase.describe(),
+            });
+        };
+        let Some(query) = work.query.as_ref() else {
+            self.work = Some(work);
+            return Err(BalError::WrongPhase {
+                operation: "answer a question",
+                phase: "without a question",
+            });
+        };
+        let t = Instant::now();
+        let (u_best, u_challenger) = self
+            .language
+            .score(&work.best.spec, &query.spec, &query.question, answer)
+            .map_err(|source| BalError::Language {
+                stage: "score an answer",
+                source,
+            })?;
+        work.timings.language_ms += ms(t);
+        if !u_best.is_finite() || !u_challenger.is_finite() {
+            return Err(BalError::LanguageOutput {
+                what: "utility",
+                detail: format!("({u_best}, {u_challenger}) for answer {answer:?}"),
+            });
+        }
+        let added = vec![
+            ObservationRecord {
+                formula: work.best.formula.clone(),
+                value: u_best.clamp(0.0, 1.0),
+                noise_var: self.config.answer_noise_var,
+                kind: ObservationKind::Answer,
+                point: work.best_point.clone(),
+            },
+            ObservationRecord {
+                formula: query.record.challenger.formula.clone(),
+                value: u_challenger.clamp(0.0, 1.0),
+                noise_var: self.config.answer_noise_var,
+                kind: ObservationKind::Answer,
+                point: query.point.clone(),
+            },
+        ];
+        self.answers.extend(added.iter().cloned());
+        self.dialogue.push(Turn {
+            question: query.question.clone(),
+            answer: answer.to_string(),
+        });
+        let t = Instant::now();
+        let regenerated = self
+            .language
+            .regenerate(&self.instruction, &self.dialogue, &self.candidates, &query.spec)
+            .map_err(|source| BalError::Language {
+                stage: "regenerate candidates",
+                source,
+            })?;
+        work.timings.language_ms += ms(t);
+        let mut next = sanitise(regenerated);
+        if next.is_empty() {
+            // Keep asking about the old set rather than end on an empty regeneration.
+            next = self.candidates.clone();
+        }
+        // The paper keeps the queried challenger in C_{t+1}; enforce it if the module forgot.
+        let challenger_formula = &query.record.challenger.formula;
+        if !next.iter().any(|c| canonical_formula(&c.spec) == *challenger_formula) {
+            next.push(Candidate {
+                spec: query.spec.clone(),
+                prior: u_challenger.clamp(0.0, 1.0),
+            });
+        }
+        let points = self.encode(&next, &mut work.timings)?;
+        let record = RoundRecord {
+            round: self.round,
+            candidates: std::mem::take(&mut work.candidates),
+            gp: work.gp_record.clone(),
+            best: work.best.clone(),
+            best_mean: work.best_mean,
+            entropy: work.entropy,
+            plan: work.plan.clone(),
+            plan_error: work.plan_error.clone(),
+            approved: work.approved,
+            query: Some(query.record.clone()),
+            question: Some(query.question.clone()),
+            answer: Some(answer.to_string()),
+            observations: added,
+            next_candidates: next.iter().map(CandidateRecord::of).collect(),
+            timings: work.timings,
+        };
+        self.journal_write(&Record::Round(record))?;
+        self.timings.add(&work.timings);
+        self.candidates = next;
+        self.candidate_points = points;
+        self.last_best = Some(work.best.clone());
+        self.round += 1;
+        self.phase = Phase::NeedRound;
+        Ok(())
+    }
+
+    /// Ends the episode: plans φ̂ if it was not planned yet and journals the last round.
+    fn finish(&mut self, reason: StopReason) -> Result<(), BalError> {
+        self.plan_best()?;
+        if let Some(mut work) = self.work.take() {
+            let record = RoundRecord {
+                round: self.round,
+                candidates: std::mem::take(&mut work.candidates),
+                gp: work.gp_record.clone(),
+                best: work.best.clone(),
+                best_mean: work.best_mean,
+                entropy: work.entropy,
+                plan: work.plan.clone(),
+                plan_error: work.plan_error.clone(),
+                approved: work.approved,
+                query: None,
+                question: None,
+                answer: None,
+                observations: Vec::new(),
+                next_candidates: Vec::new(),
+                timings: work.timings,
+            };
+            self.journal_write(&Record::Round(record))?;
+            self.timings.add(&work.timings);
+            self.last_best = Some(work.best);
+        }
+        self.replay.clear();
+        self.reason = Some(reason);
+        self.phase = Phase::Finished;
+        if self.config.stop != StopMode::Approval {
+            if let Some(v) = self.replay_final_approval.take() {
+                self.final_approval = Some(v);
+            }
+        }
+        Ok(())
+    }
+
+    /// Stops replaying: from here on the journal being resumed no longer describes this run.
+    fn diverge(&mut self) {
+        self.replay.clear();
+        self.replay_final_approval = None;
+    }
+
+    /// The recorded verdict for this round, if the journal being replayed has one.
+    fn replayed_approval(&mut self) -> Option<bool> {
+        let rec = self.replay.front()?;
+        let work = self.work.as_ref()?;
+        if rec.round == self.round && rec.best.formula == work.best.formula {
+            if let Some(v) = rec.approved {
+                if v {
+                    self.replay.pop_front();
+                }
+                self.replayed += usize::from(v);
+                return Some(v);
+            }
+        }
+        self.diverge();
+        None
+    }
+
+    /// The recorded answer for this round, if the replayed journal asked the same question.
+    fn replayed_answer(&mut self) -> Option<String> {
+        let rec = self.replay.front()?;
+        let work = self.work.as_ref()?;
+        let query = work.query.as_ref()?;
+        let same = rec.round == self.round
+            && rec.best.formula == work.best.formula
+            && rec.query.as_ref().map(|q| &q.challenger.formula) == Some(&query.record.challenger.formula)
+            && rec.question.as_ref() == Some(&query.question);
+        match (same, rec.answer.clone()) {
+            (true, Some(answer)) => {
+                self.replay.pop_front();
+                self.replayed += 1;
+                Some(answer)
+            }
+            _ => {
+                self.diverge();
+                None
+            }
+        }
+    }
+
+    /// Closes the journal and returns the result.
+    pub fn into_result(mut self) -> Result<EpisodeResult<P::Plan>, BalError> {
+        if self.phase != Phase::Finished {
+            return Err(BalError::WrongPhase {
+                operation: "take the result",
+                phase: self.phase.describe(),
+            });
+        }
+        let best = self.last_best.clone().ok_or(BalError::NoCandidates {
+            instruction: self.instruction.clone(),
+        })?;
+        let reason = self.reason.unwrap_or(StopReason::BudgetExhausted);
+        let plan_summary = self.current_plan().map(PlanSummary::summary);
+        let end = Record::End(EndRecord {
+            reason,
+            spec: best.clone(),
+            rounds: self.round,
+            plan: plan_summary,
+            approved: if reason == StopReason::Approved {
+                Some(true)
+            } else {
+                self.final_approval
+            },
+            timings: self.timings,
+        });
+        self.journal_write(&end)?;
+        let (plan, plan_error) = match self.plan.take() {
+            Some((formula, Ok(plan))) if formula == best.formula => (Some(plan), None),
+            Some((formula, Err(e))) if formula == best.formula => (None, Some(e)),
+            _ => (None, None),
+        };
+        Ok(EpisodeResult {
+            spec: best.spec,
+            formula: best.formula,
+            plan,
+            plan_error,
+            rounds: self.round,
+            dialogue: self.dialogue,
+            reason,
+            approved: if reason == StopReason::Approved {
+                Some(true)
+            } else {
+                self.final_approval
+            },
+            timings: self.timings,
+            entropy: self.plateau.history().to_vec(),
+            replayed_rounds: self.replayed,
+        })
+    }
+}
