@@ -88,11 +88,10 @@ impl Dfa {
         };
         let mut p = Progression::new(semantics);
         let nnf = to_nnf(f, &alphabet, semantics);
-        let mut start = p.dnf(&nnf);
-        if mode == DfaMode::Ltlf {
-            // The empty word is not an LTLf word: demand at least one letter.
-            start = and(&start, &vec![vec![ALIVE]]);
-        }
+        // LTLf words are non-empty, so the initial state's own verdict (the empty word) is
+        // never asked for; leaving it to the end-of-word convention, as MONA does, lets it
+        // merge with equal states and gives the minimal sizes MONA reports.
+        let start = p.dnf(&nnf);
         let mut ids: HashMap<Dnf, usize> = HashMap::from([(start.clone(), 0)]);
         let mut states = vec![start];
         let mut next: Vec<Vec<usize>> = Vec::new();

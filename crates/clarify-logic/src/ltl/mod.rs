@@ -15,6 +15,7 @@
 //!   dfa        DFA by progression (LTLf or good prefixes), minimised
 //!   export     HOA v1, DOT, JSON
 //!   graph      SCCs, reachability, partition refinement
+//!   patterns   the Lang2LTL pattern families (visit, ordered visit, patrolling, …)
 //! ```
 
 pub mod ast;
@@ -26,6 +27,7 @@ pub mod guard;
 pub mod lexer;
 pub mod nnf;
 pub mod parser;
+pub mod patterns;
 pub mod printer;
 pub mod semantics;
 pub mod tgba;
