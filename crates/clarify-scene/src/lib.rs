@@ -35,6 +35,7 @@ pub mod load;
 pub mod model;
 pub mod panda;
 pub mod sites;
+pub mod task;
 
 pub use error::SceneError;
 pub use load::load;
