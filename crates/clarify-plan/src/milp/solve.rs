@@ -1,0 +1,332 @@
+//! Solving the program: back-end choice, the time limit, and reading a trajectory back.
+
+use std::collections::BTreeMap;
+use std::time::{Duration, Instant};
+
+use clarify_logic::stl::{Formula, Interval};
+use clarify_scene::Scene;
+use good_lp::{
+    Expression, ResolutionError, Solution, SolutionStatus, SolverModel, Variable, WithTimeLimit,
+    variable,
+};
+use serde::{Deserialize, Serialize};
+
+use super::encode::{Program, axis_limit, dynamics_program, encode_formula, octagon_face};
+use super::nnf::{Grounding, normal_form};
+use super::{Dynamics, DynamicsKind, MilpConfig, MilpError, MilpSolution, Objective, SpeedNorm};
+use crate::planner::{MetricTrajectory, SolverStats};
+
+#[cfg(not(any(feature = "cbc", feature = "microlp", feature = "highs")))]
+compile_error!("clarify-plan needs one MILP back end: enable feature `cbc`, `microlp` or `highs`");
+
+/// A MILP back end; only those compiled in (cargo features) can be chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// COIN-OR CBC (feature `cbc`, the default; Debian `coinor-libcbc-dev`).
+    Cbc,
+    /// microlp, pure Rust (feature `microlp`).
+    Microlp,
+    /// HiGHS (feature `highs`).
+    Highs,
+}
+
+impl Default for Backend {
+    fn default() -> Self {
+        if cfg!(feature = "cbc") {
+            Backend::Cbc
+        } else if cfg!(feature = "microlp") {
+            Backend::Microlp
+        } else {
+            Backend::Highs
+        }
+    }
+}
+
+impl Backend {
+    /// The back ends compiled into this build.
+    pub fn available() -> Vec<Backend> {
+        let mut out = Vec::new();
+        if cfg!(feature = "cbc") {
+            out.push(Backend::Cbc);
+        }
+        if cfg!(feature = "microlp") {
+            out.push(Backend::Microlp);
+        }
+        if cfg!(feature = "highs") {
+            out.push(Backend::Highs);
+        }
+        out
+    }
+}
+
+/// Builds and solves one feasibility MILP with margin `margin`.
+pub fn solve_once(
+    scene: &Scene,
+    formula: &Formula,
+    config: &MilpConfig,
+    margin: f64,
+    time_limit: Duration,
+) -> Result<MilpSolution, MilpError> {
+    let started = Instant::now();
+    let steps = horizon_steps(scene, formula, config);
+    if steps == 0 {
+        return Err(MilpError::BadSpec(format!(
+            "scene `{}` has a horizon of 0 steps; set horizon_steps",
+            scene.name
+        )));
+    }
+    if !(scene.dt > 0.0 && scene.dt.is_finite()) {
+        return Err(MilpError::BadSpec(format!(
+            "scene `{}` has time step {}; it must be positive",
+            scene.name, scene.dt
+        )));
+    }
+    let dim = config.dynamics.dim;
+    if !(2..=3).contains(&dim) {
+        return Err(MilpError::Unsupported(format!(
+            "dynamics of dimension {dim}; the MILP planner handles 2 or 3"
+        )));
+    }
+    let times: Vec<f64> = (0..=steps).map(|k| k as f64 * scene.dt).collect();
+    let encoded = with_hard_avoidance(scene, formula, &config.hard_avoid_kinds);
+    let nnf = normal_form(
+        scene,
+        &encoded,
+        Grounding {
+            dim,
+            robot_radius: config.robot_radius,
+        },
+    )?;
+    let mut program = dynamics_program(&config.dynamics, scene.start, scene.bounds, steps, scene.dt);
+    if config.objective == Objective::ControlL1 {
+        add_control_l1(&mut program);
+    }
+    encode_formula(&mut program, &nnf, &times, margin);
+    if program.trivially_false {
+        return Err(MilpError::Infeasible(format!(
+            "the spec cannot hold with margin {margin} inside the workspace bounds of `{}` \
+             over {steps} steps",
+            scene.name
+        )));
+    }
+    let mut counters = BTreeMap::new();
+    counters.insert("binaries".to_string(), program.binaries as f64);
+    counters.insert("variables".to_string(), program.vars.len() as f64);
+    counters.insert("constraints".to_string(), program.constraints.len() as f64);
+    counters.insert("steps".to_string(), steps as f64);
+    let controls = program.controls.clone();
+    let (values, status) = run_backend(config.backend, program, &controls, time_limit, margin)?;
+    counters.insert("solve_ms".to_string(), started.elapsed().as_secs_f64() * 1e3);
+    let trajectory = rollout(&config.dynamics, scene.start, &values, scene.dt);
+    Ok(MilpSolution {
+        trajectory,
+        margin,
+        stats: SolverStats {
+            status: status.to_string(),
+            iterations: 0,
+            starts: 1,
+            objective: None,
+            counters,
+        },
+    })
+}
+
+/// The configured horizon, or the scene's cut down to the formula's own horizon when that is
+/// finite (the exact semantics clip windows to the trace, so later samples change nothing).
+fn horizon_steps(scene: &Scene, formula: &Formula, config: &MilpConfig) -> usize {
+    if let Some(n) = config.horizon_steps {
+        return n;
+    }
+    let needed = formula.horizon() / scene.dt;
+    if needed.is_finite() {
+        scene.horizon_steps.min((needed - 1e-9).ceil().max(1.0) as usize)
+    } else {
+        scene.horizon_steps
+    }
+}
+
+/// Adds `G avoid(o)` for every object of a hard-avoid kind that the spec does not mention, so
+/// plans keep clear of walls and obstacles the instruction never talks about.
+fn with_hard_avoidance(scene: &Scene, formula: &Formula, kinds: &[String]) -> Formula {
+    // Only goal propositions exempt an object: the robot has to enter those.
+    let named: Vec<String> = formula
+        .props()
+        .into_iter()
+        .filter(|p| p.name != "avoid")
+        .flat_map(|p| p.args)
+        .collect();
+    let extra: Vec<Formula> = scene
+        .objects
+        .iter()
+        .filter(|o| kinds.contains(&o.kind) && !named.contains(&o.id))
+        .map(|o| Formula::Always(Interval::UNBOUNDED, Box::new(Formula::prop("avoid", &o.id))))
+        .collect();
+    if extra.is_empty() {
+        return formula.clone();
+    }
+    let mut parts = vec![formula.clone()];
+    parts.extend(extra);
+    Formula::And(parts)
+}
+
+fn add_control_l1(program: &mut Program) {
+    let mut objective = Expression::from(0.0);
+    let controls = program.controls.clone();
+    for u in controls.iter().flatten() {
+        let s = program.vars.add(variable().min(0.0));
+        program
+            .constraints
+            .push(Expression::from(s).geq(Expression::from(*u)));
+        program
+            .constraints
+            .push(Expression::from(s).geq(-Expression::from(*u)));
+        objective += s;
+    }
+    program.objective = objective;
+}
+
+fn run_backend(
+    backend: Backend,
+    program: Program,
+    controls: &[Vec<Variable>],
+    time_limit: Duration,
+    margin: f64,
+) -> Result<(Vec<Vec<f64>>, &'static str), MilpError> {
+    let Program {
+        vars,
+        constraints,
+        objective,
+        ..
+    } = program;
+    let problem = vars.minimise(objective);
+    let secs = time_limit.as_secs_f64().max(0.01);
+    match backend {
+        #[cfg(feature = "cbc")]
+        Backend::Cbc => {
+            let mut model = problem.using(good_lp::coin_cbc);
+            model.set_parameter("log", "0");
+            finish(model.with_time_limit(secs), constraints, controls, margin)
+        }
+        #[cfg(feature = "microlp")]
+        Backend::Microlp => finish(
+            problem.using(good_lp::microlp).with_time_limit(secs),
+            constraints,
+            controls,
+            margin,
+        ),
+        #[cfg(feature = "highs")]
+        Backend::Highs => finish(
+            problem.using(good_lp::highs).with_time_limit(secs),
+            constraints,
+            controls,
+            margin,
+        ),
+        #[allow(unreachable_patterns)]
+        other => Err(MilpError::Unsupported(format!(
+            "MILP back end {other:?} is not compiled in; available: {:?} (cargo features cbc, \
+             microlp, highs)",
+            Backend::available()
+        ))),
+    }
+}
+
+fn finish<M: SolverModel<Error = ResolutionError>>(
+    mut model: M,
+    constraints: Vec<good_lp::Constraint>,
+    controls: &[Vec<Variable>],
+    margin: f64,
+) -> Result<(Vec<Vec<f64>>, &'static str), MilpError> {
+    for c in constraints {
+        model.add_constraint(c);
+    }
+    match model.solve() {
+        Ok(sol) => {
+            let status = match sol.status() {
+                SolutionStatus::Optimal => "optimal",
+                SolutionStatus::TimeLimit => "time_limit",
+                SolutionStatus::GapLimit => "gap_limit",
+            };
+            let values = controls
+                .iter()
+                .map(|u| u.iter().map(|v| sol.value(*v)).collect())
+                .collect();
+            Ok((values, status))
+        }
+        Err(ResolutionError::Infeasible) => Err(MilpError::Infeasible(format!(
+            "no trajectory satisfies the spec with margin {margin} (MILP proven infeasible)"
+        ))),
+        Err(ResolutionError::Unbounded) => Err(MilpError::Solver(
+            "the MILP is unbounded, which bounded controls rule out; report this".into(),
+        )),
+        Err(ResolutionError::Other("Stopped")) => Err(MilpError::TimedOut(
+            "the solver hit its time limit without a feasible point".into(),
+        )),
+        Err(e) => Err(MilpError::Solver(e.to_string())),
+    }
+}
+
+/// Rolls the controls out through the dynamics after clamping them to the limits, so the
+/// returned samples are dynamically feasible whatever the solver's tolerances.
+pub fn rollout(dynamics: &Dynamics, start: [f64; 3], controls: &[Vec<f64>], dt: f64) -> MetricTrajectory {
+    let dim = dynamics.dim;
+    let mut p = start;
+    let mut v = [0.0; 3];
+    let mut positions = vec![p];
+    let control_bound = match dynamics.kind {
+        DynamicsKind::SingleIntegrator => dynamics.max_speed,
+        DynamicsKind::DoubleIntegrator { .. } => dynamics.max_accel,
+    };
+    for u in controls {
+        let u = clamp(u, dynamics.speed_norm, dim, control_bound);
+        match dynamics.kind {
+            DynamicsKind::SingleIntegrator => {
+                for k in 0..dim {
+                    p[k] += dt * u[k];
+                }
+            }
+            DynamicsKind::DoubleIntegrator { forward_euler } => {
+                let half = if forward_euler { 0.0 } else { 0.5 * dt * dt };
+                let mut v_next = [0.0; 3];
+                for k in 0..dim {
+                    v_next[k] = v[k] + dt * u[k];
+                }
+                let v_next = clamp(&v_next[..dim], dynamics.speed_norm, dim, dynamics.max_speed);
+                for k in 0..dim {
+                    // Re-derive the acceleration from the clamped velocity for consistency.
+                    let a = (v_next[k] - v[k]) / dt;
+                    p[k] += dt * v[k] + half * a;
+                    v[k] = v_next[k];
+                }
+            }
+        }
+        positions.push(p);
+    }
+    MetricTrajectory {
+        times: (0..positions.len()).map(|k| k as f64 * dt).collect(),
+        positions,
+        configurations: Vec::new(),
+    }
+}
+
+fn clamp(u: &[f64], norm: SpeedNorm, dim: usize, bound: f64) -> [f64; 3] {
+    let axis = axis_limit(norm, dim, bound);
+    let mut out = [0.0; 3];
+    for k in 0..dim {
+        out[k] = u[k].clamp(-axis, axis);
+    }
+    if norm == SpeedNorm::Euclidean && dim == 2 {
+        let face = octagon_face(bound);
+        let worst = (0..8)
+            .map(|k| {
+                let a = std::f64::consts::PI * k as f64 / 4.0;
+                a.cos() * out[0] + a.sin() * out[1]
+            })
+            .fold(0.0, f64::max);
+        if worst > face {
+            out[0] *= face / worst;
+            out[1] *= face / worst;
+        }
+    }
+    out
+}

@@ -1,0 +1,253 @@
+//! Hand-made specs with known answers; every plan comes back through `Plan::verified`.
+
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+use clarify_logic::Spec;
+use clarify_logic::stl::{CmpOp, Expr, Formula, Predicate};
+use clarify_scene::{Domain, Geometry, Scene, SceneObject};
+
+use super::*;
+use crate::planner::{PlanError, PlanOptions, Planner, Trajectory, verify};
+
+fn square(id: &str, kind: &str, x0: f64, y0: f64, x1: f64, y1: f64) -> SceneObject {
+    SceneObject {
+        id: id.into(),
+        name: id.into(),
+        kind: kind.into(),
+        attributes: BTreeMap::new(),
+        geometry: Geometry::Polygon {
+            vertices: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
+        },
+    }
+}
+
+/// A 10 m × 10 m floor: goal rooms `a` (top left) and `b` (top right), a pillar in the middle.
+fn floor() -> Scene {
+    Scene {
+        name: "floor".into(),
+        domain: Domain::School,
+        bounds: [[0.0, 0.0, 0.0], [10.0, 10.0, 0.0]],
+        start: [1.0, 1.0, 0.0],
+        dt: 1.0,
+        horizon_steps: 30,
+        objects: vec![
+            square("a", "room", 0.5, 7.5, 2.5, 9.5),
+            square("b", "room", 7.5, 7.5, 9.5, 9.5),
+            square("pillar", "people_zone", 3.0, 3.0, 6.0, 6.0),
+        ],
+        graph: None,
+    }
+}
+
+fn at(id: &str) -> Formula {
+    Formula::prop("at", id)
+}
+
+fn plan(spec: Formula) -> Result<crate::planner::Plan, PlanError> {
+    let options = PlanOptions {
+        margin: 0.05,
+        time_limit: Duration::from_secs(20),
+        ..PlanOptions::default()
+    };
+    MilpPlanner::new().plan(&floor(), &Spec::Stl(spec), &options)
+}
+
+fn positions(p: &crate::planner::Plan) -> Vec<[f64; 3]> {
+    match &p.trajectory {
+        Trajectory::Metric(m) => m.positions.clone(),
+        Trajectory::Graph(_) => panic!("milp returned a graph path"),
+    }
+}
+
+fn inside(p: [f64; 3], x0: f64, y0: f64, x1: f64, y1: f64) -> bool {
+    p[0] >= x0 && p[0] <= x1 && p[1] >= y0 && p[1] <= y1
+}
+
+#[test]
+fn a_reachable_goal_is_planned_and_verified() {
+    let spec = Formula::eventually(0.0, 15.0, at("b"));
+    let p = plan(spec.clone()).expect("b is 11.3 m away, 12 m of travel fit in 15 s");
+    assert!(p.robustness >= 0.05 - 1e-6, "robustness {}", p.robustness);
+    let r = verify(&floor(), &Spec::Stl(spec), &p.trajectory).expect("verifies");
+    assert_eq!(r, p.robustness);
+    assert!(positions(&p).iter().any(|q| inside(*q, 7.5, 7.5, 9.5, 9.5)));
+}
+
+#[test]
+fn an_unreachable_goal_is_infeasible() {
+    // 0.8 m/s for 5 s covers 4 m; room b is more than 9 m away.
+    let err = plan(Formula::eventually(0.0, 5.0, at("b"))).expect_err("too far");
+    assert!(matches!(err, PlanError::Infeasible { .. }), "{err}");
+}
+
+#[test]
+fn reach_avoid_keeps_the_disc_out_of_the_zone() {
+    let spec = Formula::and(vec![
+        Formula::eventually(0.0, 20.0, at("b")),
+        Formula::always(0.0, 30.0, Formula::prop("avoid", "pillar")),
+    ]);
+    let p = plan(spec).expect("feasible around the pillar");
+    for q in positions(&p) {
+        let inflated = inside(q, 3.0 - GO2_RADIUS, 3.0 - GO2_RADIUS, 6.0 + GO2_RADIUS, 6.0 + GO2_RADIUS);
+        assert!(!inflated, "sample {q:?} puts the 0.40 m disc in the pillar");
+    }
+    let avoid = Spec::Stl(Formula::always(0.0, 30.0, Formula::prop("avoid", "pillar")));
+    let r = verify(&floor(), &avoid, &p.trajectory).expect("verifies");
+    assert!(r >= GO2_RADIUS, "avoid robustness includes the disc: {r}");
+}
+
+#[test]
+fn a_sequence_visits_a_before_b() {
+    let spec = Formula::eventually(
+        0.0,
+        30.0,
+        Formula::and(vec![at("a"), Formula::eventually(0.0, 30.0, at("b"))]),
+    );
+    let p = plan(spec).expect("a then b fits in 30 s");
+    let pos = positions(&p);
+    let first_a = pos.iter().position(|q| inside(*q, 0.5, 7.5, 2.5, 9.5)).expect("visits a");
+    assert!(pos[first_a..].iter().any(|q| inside(*q, 7.5, 7.5, 9.5, 9.5)), "b after a");
+}
+
+#[test]
+fn until_holds_the_invariant_up_to_the_switch() {
+    // Stay in the bottom half (y ≤ 5) until reaching b is impossible (b is at y ≥ 7.5), so
+    // ask for the left strip instead: x ≤ 3 until a is reached.
+    let left = Formula::Pred(Predicate {
+        lhs: Expr::Var("x".into()),
+        op: CmpOp::Le,
+        rhs: Expr::Num(3.0),
+    });
+    let spec = Formula::until(0.0, 20.0, left, at("a"));
+    let p = plan(spec).expect("a is straight up the left strip");
+    let pos = positions(&p);
+    let reach = pos.iter().position(|q| inside(*q, 0.5, 7.5, 2.5, 9.5)).expect("reaches a");
+    assert!(pos[..=reach].iter().all(|q| q[0] <= 3.0 + 1e-9));
+}
+
+#[test]
+fn an_until_that_contradicts_its_goal_is_infeasible() {
+    let low = Formula::Pred(Predicate {
+        lhs: Expr::Var("y".into()),
+        op: CmpOp::Le,
+        rhs: Expr::Num(5.0),
+    });
+    let err = plan(Formula::until(0.0, 20.0, low, at("b"))).expect_err("b lies above y = 5");
+    assert!(matches!(err, PlanError::Infeasible { .. }), "{err}");
+}
+
+#[test]
+fn asking_for_the_best_margin_does_not_lower_robustness() {
+    let spec = Formula::eventually(0.0, 20.0, at("a"));
+    let first = plan(spec.clone()).expect("feasible");
+    let options = PlanOptions {
+        margin: 0.05,
+        best_margin: true,
+        time_limit: Duration::from_secs(20),
+        ..PlanOptions::default()
+    };
+    let best = MilpPlanner::new()
+        .plan(&floor(), &Spec::Stl(spec), &options)
+        .expect("feasible");
+    assert!(best.robustness >= first.robustness - 1e-9);
+    // The room is 2 m wide, so the best depth is 1 m; bisection gets within its tolerance.
+    assert!(best.robustness > 0.9, "best margin {}", best.robustness);
+}
+
+#[test]
+fn an_unknown_object_is_a_bad_spec() {
+    let err = plan(Formula::eventually(0.0, 5.0, at("ghost"))).expect_err("no ghost");
+    assert!(matches!(err, PlanError::BadSpec(ref m) if m.contains("ghost")), "{err}");
+}
+
+#[test]
+fn a_nonlinear_predicate_is_unsupported() {
+    let xy = Formula::Pred(Predicate {
+        lhs: Expr::Mul(Box::new(Expr::Var("x".into())), Box::new(Expr::Var("y".into()))),
+        op: CmpOp::Ge,
+        rhs: Expr::Num(1.0),
+    });
+    let err = plan(xy).expect_err("x·y is not linear");
+    assert!(matches!(err, PlanError::Unsupported(_)), "{err}");
+}
+
+#[test]
+fn a_negated_eventually_forbids_the_room() {
+    let spec = Formula::and(vec![
+        Formula::not(Formula::eventually(0.0, 30.0, at("a"))),
+        Formula::eventually(0.0, 30.0, at("b")),
+    ]);
+    let p = plan(spec).expect("b without a");
+    assert!(positions(&p).iter().all(|q| !inside(*q, 0.5, 7.5, 2.5, 9.5)));
+}
+
+#[test]
+fn the_stlpy_reach_avoid_benchmark_solves_at_t10() {
+    let (scene, spec, config) = stlpy_reach_avoid(10);
+    let options = PlanOptions {
+        margin: 0.1,
+        ..PlanOptions::default()
+    };
+    let p = MilpPlanner::with_config(config)
+        .plan(&scene, &Spec::Stl(spec), &options)
+        .expect("stlpy's benchmark is feasible at T = 10");
+    assert!(p.robustness >= 0.1 - 1e-6);
+}
+
+#[cfg(feature = "microlp")]
+#[test]
+fn the_pure_rust_back_end_plans_the_same_reach() {
+    let mut config = MilpConfig::for_scene(&floor());
+    config.backend = Backend::Microlp;
+    config.objective = Objective::Feasibility;
+    let p = MilpPlanner::with_config(config)
+        .plan(
+            &floor(),
+            &Spec::Stl(Formula::eventually(0.0, 15.0, at("b"))),
+            &PlanOptions::default(),
+        )
+        .expect("microlp solves it");
+    assert!(p.robustness >= 0.0);
+}
+
+/// stlpy's `ReachAvoid((7,8,8,9), (3,5,4,6), T)` with `DoubleIntegrator(2)` (forward Euler,
+/// dt = 1), x0 = (1, 2), |u| ≤ 0.5, |v| ≤ 1, positions in [0, 10]².
+pub(crate) fn stlpy_reach_avoid(t: usize) -> (Scene, Formula, MilpConfig) {
+    let scene = Scene {
+        name: "stlpy_reach_avoid".into(),
+        domain: Domain::School,
+        bounds: [[0.0, 0.0, 0.0], [10.0, 10.0, 0.0]],
+        start: [1.0, 2.0, 0.0],
+        dt: 1.0,
+        horizon_steps: t,
+        objects: vec![
+            square("goal", "region", 7.0, 8.0, 8.0, 9.0),
+            square("obstacle", "hazard", 3.0, 4.0, 5.0, 6.0),
+        ],
+        graph: None,
+    };
+    let horizon = t as f64;
+    let spec = Formula::and(vec![
+        Formula::always(0.0, horizon, Formula::prop("avoid", "obstacle")),
+        Formula::eventually(0.0, horizon, at("goal")),
+    ]);
+    let config = MilpConfig {
+        dynamics: Dynamics {
+            kind: DynamicsKind::DoubleIntegrator {
+                forward_euler: true,
+            },
+            dim: 2,
+            max_speed: 1.0,
+            max_accel: 0.5,
+            speed_norm: SpeedNorm::Box,
+        },
+        robot_radius: 0.0,
+        backend: Backend::default(),
+        horizon_steps: None,
+        objective: Objective::Feasibility,
+        hard_avoid_kinds: vec![],
+        bisection_tolerance: 0.01,
+    };
+    (scene, spec, config)
+}
