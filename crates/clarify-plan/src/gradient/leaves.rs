@@ -72,37 +72,25 @@ impl LeafModel {
 }
 
 fn ground_prop(scene: &Scene, prop: &Prop) -> Result<LeafModel, PlanError> {
-    let [id] = prop.args.as_slice() else {
-        return Err(PlanError::BadSpec(format!(
-            "{}: a Panda proposition takes exactly one object id",
-            prop.key()
-        )));
-    };
-    let sign = match prop.name.as_str() {
-        "reach" | "at" | "in" => -1.0,
-        "avoid" => 1.0,
-        other => {
-            return Err(PlanError::BadSpec(format!(
-                "{}: unknown proposition `{other}` (the Panda knows reach and avoid)",
-                prop.key()
-            )));
-        }
-    };
-    let object = scene.objects.iter().find(|o| &o.id == id).ok_or_else(|| {
-        PlanError::BadSpec(format!(
-            "{}: scene `{}` has no object `{id}`",
-            prop.key(),
-            scene.name
-        ))
-    })?;
+    // The scene decides which propositions exist; asking it once validates the name and id.
+    scene
+        .proposition_robustness(prop, scene.start)
+        .map_err(|e| PlanError::BadSpec(e.to_string()))?;
+    let object = prop
+        .args
+        .first()
+        .and_then(|id| scene.object(id))
+        .ok_or_else(|| PlanError::BadSpec(format!("{}: no such object", prop.key())))?;
+    let sign = if prop.name == "avoid" { 1.0 } else { -1.0 };
     match object.geometry {
         Geometry::Sphere { .. } | Geometry::Box { .. } => Ok(LeafModel::Region {
             sign,
             geometry: object.geometry.clone(),
         }),
         _ => Err(PlanError::Unsupported(format!(
-            "{}: the gradient planner handles spheres and boxes; `{id}` is a floor-plan region",
-            prop.key()
+            "{}: the gradient planner handles balls and boxes; `{}` is a floor-plan region",
+            prop.key(),
+            object.id
         ))),
     }
 }

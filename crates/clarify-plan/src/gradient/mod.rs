@@ -11,6 +11,7 @@
 //!   objective  rollout, penalties and the end-to-end analytic gradient
 //! ```
 
+pub(crate) mod init;
 pub(crate) mod leaves;
 pub(crate) mod objective;
 pub(crate) mod smooth;
@@ -200,7 +201,7 @@ impl Planner for GradientPlanner {
         let mut stats = SolverStats::default();
         let mut timed_out = false;
         for k in 0..starts {
-            let w0 = initial_parameters(k, objective.steps, &mut rng);
+            let w0 = initial_parameters(k, scene, formula, &objective, &mut rng);
             let run = self.descend(&objective, w0, iterations, options, started);
             stats.iterations += run.iterations as u64;
             stats.starts += 1;
@@ -215,8 +216,9 @@ impl Planner for GradientPlanner {
                 break;
             }
         }
+        let best_exact = best.as_ref().map(|(_, b)| b.exact);
         let Some((w, eval)) = best.filter(|(_, b)| b.exact >= 0.0) else {
-            return Err(no_plan(timed_out, started, &stats, starts));
+            return Err(no_plan(timed_out, started, &stats, starts, best_exact));
         };
         stats.status = if eval.exact >= options.margin {
             "margin_reached".into()
@@ -232,7 +234,13 @@ impl Planner for GradientPlanner {
     }
 }
 
-fn no_plan(timed_out: bool, started: Instant, stats: &SolverStats, starts: usize) -> PlanError {
+fn no_plan(
+    timed_out: bool,
+    started: Instant,
+    stats: &SolverStats,
+    starts: usize,
+    best_robustness: Option<f64>,
+) -> PlanError {
     if timed_out {
         PlanError::TimedOut {
             reason: format!(
@@ -245,19 +253,40 @@ fn no_plan(timed_out: bool, started: Instant, stats: &SolverStats, starts: usize
         PlanError::Infeasible {
             reason: format!(
                 "gradient: {} starts × Adam found no trajectory within joint limits and clear of \
-                 the table and obstacles with robustness ≥ 0",
-                stats.starts
+                 the table and obstacles with robustness ≥ 0 (best {})",
+                stats.starts,
+                best_robustness.map_or("none admissible".to_string(), |r| format!("{r:.4}"))
             ),
-            best_robustness: None,
+            best_robustness,
         }
     }
 }
 
-/// Start k's velocity parameters: the first start holds still, the others sweep each joint in
-/// a random direction with per-step jitter.
-fn initial_parameters(k: usize, steps: usize, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    if k == 0 {
-        return vec![0.0; steps * DOF];
+/// Start k's velocity parameters: three of every four starts follow a visiting order read off
+/// the formula (goal-directed waypoints); every fourth sweeps each joint in a random direction
+/// with per-step jitter, for diversity.
+fn initial_parameters(
+    k: usize,
+    scene: &Scene,
+    formula: &Formula,
+    objective: &Objective,
+    rng: &mut ChaCha8Rng,
+) -> Vec<f64> {
+    let steps = objective.steps;
+    if k % 4 != 3 {
+        let visits = init::sample_visits(formula, rng);
+        if !visits.goals.is_empty() {
+            let order = init::random_order(&visits, rng);
+            return init::waypoint_parameters(
+                &objective.kinematics,
+                scene,
+                &order,
+                objective.q0,
+                steps,
+                objective.dt,
+                &objective.velocity_limit,
+            );
+        }
     }
     let sweep: [f64; DOF] = std::array::from_fn(|_| rng.gen_range(-0.8..0.8));
     (0..steps * DOF)

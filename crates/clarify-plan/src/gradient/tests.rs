@@ -149,3 +149,99 @@ fn equal_seeds_give_equal_plans() {
     let b = plan(&scene, f).expect("plan");
     assert_eq!(a.trajectory, b.trajectory);
 }
+
+/// Generated tasks as the benchmark draws them: a `panda:SEED` scene and a TeLoGraF template
+/// grounded on distinct random goals and obstacles of that scene.
+pub(crate) fn generated_task(
+    family: clarify_logic::templates::Family,
+    seed: u64,
+) -> (Scene, Spec) {
+    use clarify_logic::templates::{TemplateConfig, ground_stl, sample_stl, stl_slots};
+    use rand::seq::SliceRandom;
+    let scene = clarify_scene::panda::generate(seed).expect("panda scene generates");
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+    let formula = sample_stl(family, &TemplateConfig::panda(), &mut rng).expect("template samples");
+    let (goal_slots, obstacle_slots) = stl_slots(&formula);
+    let mut goals: Vec<&str> = scene.goal_ids();
+    let mut obstacles: Vec<&str> = scene.obstacle_ids();
+    goals.shuffle(&mut rng);
+    obstacles.shuffle(&mut rng);
+    let map = goal_slots
+        .iter()
+        .zip(goals)
+        .chain(obstacle_slots.iter().zip(obstacles))
+        .map(|(s, id)| (s.clone(), id.to_string()))
+        .collect();
+    let spec = Spec::Stl(ground_stl(&formula, &map));
+    (scene, spec)
+}
+
+/// Solve rate and time per family on generated tasks; run with
+/// `cargo test --release -p clarify-plan generated_tasks -- --ignored --nocapture`.
+#[test]
+#[ignore = "measurement: about a minute in release"]
+fn generated_tasks_are_mostly_solved() {
+    use clarify_logic::templates::Family;
+    let n: u64 = std::env::var("CLARIFY_TASKS").ok().and_then(|v| v.parse().ok()).unwrap_or(40);
+    let mut total = (0, 0);
+    let families: Vec<Family> = match std::env::var("CLARIFY_FAMILIES") {
+        Ok(v) => v.split(',').filter_map(|f| f.parse().ok()).collect(),
+        Err(_) => Family::ALL.to_vec(),
+    };
+    for family in families {
+        let mut times = Vec::new();
+        let mut solved = 0;
+        for seed in 0..n {
+            let (scene, spec) = generated_task(family, seed);
+            let t = Instant::now();
+            let result = GradientPlanner::new(env_config()).plan(&scene, &spec, &PlanOptions::default());
+            times.push(t.elapsed().as_secs_f64());
+            match result {
+                Ok(_) => solved += 1,
+                Err(e) => eprintln!("{family:?} seed {seed}: {e}"),
+            }
+        }
+        times.sort_by(f64::total_cmp);
+        println!(
+            "{:<10} solved {solved}/{n}  median {:.3} s  p90 {:.3} s  max {:.3} s",
+            family.name(),
+            times[times.len() / 2],
+            times[times.len() * 9 / 10],
+            times[times.len() - 1]
+        );
+        total.0 += solved;
+        total.1 += n;
+    }
+    assert!(total.0 as f64 >= 0.95 * total.1 as f64, "solved {}/{}", total.0, total.1);
+}
+
+
+/// The default configuration, with overrides from `CLARIFY_TAU`, `CLARIFY_LR`, `CLARIFY_ITERS`
+/// and `CLARIFY_STARTS` for tuning runs.
+fn env_config() -> GradientConfig {
+    let get = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    let mut c = GradientConfig::default();
+    if let Some(v) = get("CLARIFY_TAU") {
+        c.tau = v;
+    }
+    if let Some(v) = get("CLARIFY_LR") {
+        c.learning_rate = v;
+    }
+    if let Some(v) = get("CLARIFY_ITERS") {
+        c.iterations = v as usize;
+    }
+    if let Some(v) = get("CLARIFY_STARTS") {
+        c.starts = v as usize;
+    }
+    if let Some(v) = get("CLARIFY_VEL") {
+        c.velocity_fraction = v;
+    }
+    if let Some(v) = get("CLARIFY_DOWN") {
+        c.weights.down = v;
+    }
+    if let Some(v) = get("CLARIFY_EXTRA") {
+        c.target_extra = v;
+    }
+    c
+}
+

@@ -7,7 +7,7 @@
 
 use clarify_logic::ltl::Ltl;
 use clarify_logic::stl::{CmpOp, Expr, Formula, Interval, Prop};
-use clarify_scene::{Geometry, Scene};
+use clarify_scene::Scene;
 
 use super::{GraphPath, MetricTrajectory, PlanError};
 
@@ -37,94 +37,11 @@ pub(super) fn ltl_robustness(_formula: &Ltl, _path: &GraphPath) -> Result<f64, P
     ))
 }
 
-/// Robustness of a grounded proposition at a robot point: positive inside/clear, negative not.
-pub(crate) fn proposition_robustness(
-    scene: &Scene,
-    prop: &Prop,
-    point: [f64; 3],
-) -> Result<f64, PlanError> {
-    let [id] = prop.args.as_slice() else {
-        return Err(PlanError::BadSpec(format!(
-            "{}: a metric proposition takes exactly one object id",
-            prop.key()
-        )));
-    };
-    let object = scene.objects.iter().find(|o| &o.id == id).ok_or_else(|| {
-        PlanError::BadSpec(format!(
-            "{}: scene `{}` has no object `{id}`",
-            prop.key(),
-            scene.name
-        ))
-    })?;
-    let clearance = signed_distance(&object.geometry, point).ok_or_else(|| {
-        PlanError::BadSpec(format!(
-            "{}: object `{id}` is a graph node, not a metric region",
-            prop.key()
-        ))
-    })?;
-    match prop.name.as_str() {
-        "reach" | "in" | "at" => Ok(-clearance),
-        "avoid" => Ok(clearance),
-        other => Err(PlanError::BadSpec(format!(
-            "{}: unknown proposition `{other}` (expected reach, in, at or avoid)",
-            prop.key()
-        ))),
-    }
-}
-
-/// Signed distance from a point to a region: negative inside, positive outside.
-fn signed_distance(geometry: &Geometry, p: [f64; 3]) -> Option<f64> {
-    match geometry {
-        Geometry::Sphere { center, radius } => Some(norm(sub(p, *center)) - radius),
-        Geometry::Box {
-            center,
-            half_extents,
-        } => {
-            let q: Vec<f64> = (0..3)
-                .map(|k| (p[k] - center[k]).abs() - half_extents[k])
-                .collect();
-            let outside = q.iter().map(|v| v.max(0.0).powi(2)).sum::<f64>().sqrt();
-            let inside = q.iter().copied().fold(f64::NEG_INFINITY, f64::max).min(0.0);
-            Some(outside + inside)
-        }
-        Geometry::Polygon { vertices } => Some(polygon_signed_distance(vertices, [p[0], p[1]])),
-        Geometry::Node { .. } => None,
-    }
-}
-
-fn polygon_signed_distance(vertices: &[[f64; 2]], p: [f64; 2]) -> f64 {
-    let n = vertices.len();
-    let mut best = f64::INFINITY;
-    let mut inside = false;
-    for i in 0..n {
-        let a = vertices[i];
-        let b = vertices[(i + 1) % n];
-        let ab = [b[0] - a[0], b[1] - a[1]];
-        let ap = [p[0] - a[0], p[1] - a[1]];
-        let len2 = ab[0] * ab[0] + ab[1] * ab[1];
-        let t = if len2 > 0.0 {
-            ((ap[0] * ab[0] + ap[1] * ab[1]) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let d = [ap[0] - t * ab[0], ap[1] - t * ab[1]];
-        best = best.min((d[0] * d[0] + d[1] * d[1]).sqrt());
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-            if p[0] < x {
-                inside = !inside;
-            }
-        }
-    }
-    if inside { -best } else { best }
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+/// Robustness of a grounded proposition at a robot point, as the scene defines it.
+fn proposition_robustness(scene: &Scene, prop: &Prop, point: [f64; 3]) -> Result<f64, PlanError> {
+    scene
+        .proposition_robustness(prop, point)
+        .map_err(|e| PlanError::BadSpec(e.to_string()))
 }
 
 /// The columns a formula reads, sampled on the trajectory's times.
