@@ -145,10 +145,27 @@ fn goal_slots(
         if m.role != Role::Goal {
             continue;
         }
+        // a repeated mention of the same referent is the same goal ("go to X … X has to come
+        // before Y"), not a second one
+        let ids = |m: &crate::instruction::Mention| -> BTreeSet<String> {
+            m.matches.iter().map(|x| x.id.clone()).collect()
+        };
+        let same = (0..mi).find(|&e| {
+            let earlier = &analysis.mentions[e];
+            earlier.role == Role::Goal
+                && mention_slot[e].is_some()
+                && earlier.matches.first().map(|x| &x.id) == m.matches.first().map(|x| &x.id)
+                && (m.matches.len() == 1 || ids(earlier) == ids(m))
+        });
+        if let Some(e) = same {
+            mention_slot[mi] = mention_slot[e];
+            continue;
+        }
         let mut opts: Vec<(String, f64, Option<usize>)> = m
             .matches
             .iter()
             .filter(|x| !unwanted.contains(x.id.as_str()))
+            .filter(|x| vocab.get(&x.id).is_some_and(|r| r.goal_ok))
             .take(config.max_options)
             .map(|x| (x.id.clone(), x.score, Some(mi)))
             .collect();
@@ -365,7 +382,15 @@ fn avoid_sets(
     let mut base: Vec<String> = Vec::new();
     let mut alternatives: Vec<(Vec<String>, f64)> = Vec::new();
     for m in analysis.mentions.iter().filter(|m| m.role == Role::Avoid) {
-        let ids: Vec<String> = m.matches.iter().map(|x| x.id.clone()).collect();
+        let ids: Vec<String> = m
+            .matches
+            .iter()
+            .filter(|x| vocab.get(&x.id).is_some_and(|r| r.avoid_ok))
+            .map(|x| x.id.clone())
+            .collect();
+        if ids.is_empty() {
+            continue;
+        }
         let plural = m.words.iter().any(|w| w.ends_with('s') && w.len() > 3)
             || m.words.iter().any(|w| w == "all" || w == "any");
         if ids.len() == 1 || plural || !alternatives.is_empty() {
@@ -451,7 +476,7 @@ fn fallback(
     let scored = vocab
         .referents
         .iter()
-        .filter(|r| !r.is_hazard())
+        .filter(|r| !r.is_hazard() && r.goal_ok)
         .flat_map(|r| {
             avoid.iter().map(move |(set, p)| {
                 let mut s = Sketch::new(vec![Goal::new(r.id.clone())], Combine::All);

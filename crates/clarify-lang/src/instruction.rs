@@ -93,7 +93,14 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
     let mut a = Analysis::default();
     let mut s = Scan::default();
     let mut i = 0;
+    let names = name_sequences(vocab);
     while i < t.len() {
+        // a name that contains cue words ("first aid point", "Bank of America") is one phrase
+        if let Some(n) = names.iter().find(|n| t[i..].starts_with(n)).map(Vec::len) {
+            s.buffer.extend(t[i..i + n].iter().cloned());
+            i += n;
+            continue;
+        }
         if let Some((cue, n)) = time_at(&t, i, vocab.dt) {
             flush(vocab, &mut a, &mut s);
             attach_time(vocab, &mut a, &mut s, cue);
@@ -138,6 +145,24 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
     }
     flush(vocab, &mut a, &mut s);
     a
+}
+
+/// Referent names of two or more words that contain a cue or verb word, longest first.
+fn name_sequences(vocab: &Vocabulary) -> Vec<Vec<String>> {
+    let mut out: Vec<Vec<String>> = vocab
+        .referents
+        .iter()
+        .map(|r| tokens(&r.name))
+        .filter(|n| n.len() >= 2)
+        .filter(|n| {
+            n.iter()
+                .enumerate()
+                .any(|(i, w)| VERBS.contains(&w.as_str()) || phrase_at(n, i).is_some())
+        })
+        .collect();
+    out.sort_by_key(|n| std::cmp::Reverse(n.len()));
+    out.dedup();
+    out
 }
 
 fn end_sentence(s: &mut Scan, mentions: usize) {
@@ -238,13 +263,17 @@ fn attach_time(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan, cue: TimeCue)
 fn set_time(vocab: &Vocabulary, m: &mut Mention, cue: TimeCue, stay_verb: bool) {
     match cue {
         TimeCue::Stay(d) => m.stay = Some(vocab.snap(d)),
-        TimeCue::Window { lo, hi } if stay_verb && lo.is_none() => {
-            // "stay there within 2 s" is rare; "hold it 2 s" reads as a stay
+        TimeCue::Window { lo, hi } if stay_verb && (lo.is_none() || lo == hi) => {
+            // "stay there about 2 seconds", "hold it 2 s": a stay, not a window
             m.stay = hi.map(|h| vocab.snap(h));
         }
         TimeCue::Window { lo, hi } => {
-            let lo = vocab.snap(lo.unwrap_or(0.0));
-            let hi = vocab.snap(hi.unwrap_or(vocab.horizon));
+            // "after 1 s but before 3 s": a second phrase keeps the bound the first one set
+            let (old_lo, old_hi) = m.window.map_or((None, None), |w| {
+                (Some(w.lo).filter(|&x| x > 0.0), Some(w.hi).filter(|&x| x < vocab.horizon))
+            });
+            let lo = vocab.snap(lo.or(old_lo).unwrap_or(0.0));
+            let hi = vocab.snap(hi.or(old_hi).unwrap_or(vocab.horizon));
             m.window = Some(Interval::new(lo.min(hi), hi.max(lo)));
         }
     }

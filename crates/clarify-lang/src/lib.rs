@@ -26,3 +26,11 @@ pub mod lexicon;
 pub mod timing;
 pub mod constraints;
 pub mod candidates;
+pub mod question;
+pub mod answer;
+pub mod error;
+pub mod offline;
+
+pub use error::LangError;
+pub use offline::{OfflineConfig, OfflineLanguage};
+pub mod users;

@@ -20,6 +20,10 @@ pub enum TimeCue {
 
 /// Words that introduce an upper bound, and whether a unit must follow the number.
 const UPPER: &[(&str, bool)] = &[
+    ("not after", false),
+    ("no later than", false),
+    ("but before", false),
+    ("and before", false),
     ("within the first", false),
     ("within", false),
     ("in under", false),
@@ -134,7 +138,7 @@ pub fn time_at(t: &[String], i: usize, dt: f64) -> Option<(TimeCue, usize)> {
             }
         }
     }
-    for lead in ["at around", "at about", "around", "at"] {
+    for lead in ["at around", "at about", "for about", "for around", "about", "around", "at"] {
         if let Some(k) = starts_with(t, i, lead) {
             if let Some((d, n, true)) = duration(t, i + k, dt) {
                 let cue = TimeCue::Window { lo: Some(d), hi: Some(d) };

@@ -91,16 +91,19 @@ pub struct Referent {
     pub name_words: Vec<String>,
     /// Planar position (x, y) where the scene gives one, for "left"/"right"/"near" words.
     pub position: Option<[f64; 2]>,
+    /// Whether the scene admits it as a goal (`reach`/`at`, or a City landmark).
+    pub goal_ok: bool,
+    /// Whether the scene admits keeping clear of it (`avoid`, or `G ¬l` in the City).
+    pub avoid_ok: bool,
+    /// Whether safety cues ("be careful") plausibly refer to it: Panda obstacles, site
+    /// keep-out zones.
+    pub hazard: bool,
 }
 
 impl Referent {
     /// Whether safety cues ("be careful") plausibly refer to it.
     pub fn is_hazard(&self) -> bool {
-        matches!(
-            self.kind.as_str(),
-            "obstacle" | "hazard" | "people_zone" | "person" | "forklift"
-        ) || self.attributes.get("hazard").is_some_and(|v| v == "true" || v == "yes")
-            || self.attributes.get("role").is_some_and(|v| v == "obstacle")
+        self.hazard
     }
 
     /// The value of an attribute, if present.
@@ -133,6 +136,7 @@ impl Vocabulary {
             Domain::City => Logic::Ltl,
             Domain::School | Domain::Factory => Logic::StlAt,
         };
+        let goal_ids = scene.goal_ids();
         let referents = scene
             .objects
             .iter()
@@ -184,7 +188,16 @@ impl Vocabulary {
                     }
                     Geometry::Polygon { .. } => None,
                 };
+                let induced = o.induced(scene.domain);
+                let hazard = match scene.domain {
+                    Domain::Panda => o.kind == "obstacle",
+                    Domain::City => false,
+                    Domain::School | Domain::Factory => induced.avoid,
+                };
                 Referent {
+                    goal_ok: induced.goal && goal_ids.contains(&o.id.as_str()),
+                    avoid_ok: induced.avoid || scene.domain == Domain::City,
+                    hazard,
                     id: o.id.clone(),
                     name: o.name.clone(),
                     kind: o.kind.clone(),
@@ -233,10 +246,12 @@ impl Vocabulary {
         let [arg] = p.args.as_slice() else {
             return None;
         };
-        self.get(arg)?;
+        let r = self.get(arg)?;
         match (self.logic, p.name.as_str()) {
-            (Logic::StlReach, "reach") | (Logic::StlAt, "at") => Some((arg.clone(), true)),
-            (Logic::StlReach | Logic::StlAt, "avoid") => Some((arg.clone(), false)),
+            (Logic::StlReach, "reach") | (Logic::StlAt, "at") if r.goal_ok => {
+                Some((arg.clone(), true))
+            }
+            (Logic::StlReach | Logic::StlAt, "avoid") if r.avoid_ok => Some((arg.clone(), false)),
             _ => None,
         }
     }

@@ -1,0 +1,292 @@
+//! The answer parser: free text → what it says (yes/no, "the first"/"the second", "neither",
+//! "both", indifference, referents named positively or negatively, times with units, stays,
+//! orderings), and the constraints that means for the question that was asked.
+
+use clarify_logic::stl::Interval;
+
+use crate::constraints::Constraint;
+use crate::instruction::{Analysis, Role, analyse};
+use crate::question::Contrast;
+use crate::text::{is_punct, tokens};
+use crate::timing::{TimeCue, time_at};
+use crate::vocab::Vocabulary;
+
+/// What an answer says, before it is read against a question.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Facts {
+    /// Yes (`true`) or no (`false`), if said.
+    pub yes: Option<bool>,
+    /// "the first" (0), "the second" (1), …
+    pub ordinal: Option<usize>,
+    /// "neither", "none of them".
+    pub neither: bool,
+    /// "both", "all of them".
+    pub both: bool,
+    /// "either is fine", "doesn't matter", "any time", "no preference".
+    pub indifferent: bool,
+    /// "just one", "any one", "one is enough".
+    pub one: bool,
+    /// "forever", "over and over".
+    pub repeat: bool,
+    /// "once", "one time".
+    pub once: bool,
+    /// A window said, in seconds (`None` ends are open).
+    pub window: Option<(Option<f64>, Option<f64>)>,
+    /// A stay said, in seconds.
+    pub stay: Option<f64>,
+    /// "just touch it", "no need to stay": no stay.
+    pub no_stay: bool,
+    /// A keep-clear cue ("stay away", "avoid it", "careful").
+    pub avoid_cue: bool,
+    /// The grounded analysis of the answer (mentions with roles, orderings).
+    pub analysis: Analysis,
+}
+
+const YES: &[&str] = &[
+    "yes", "yeah", "yep", "yup", "sure", "correct", "right", "exactly", "definitely",
+    "absolutely", "indeed", "affirmative", "certainly", "ok", "okay", "please", "yea", "aye",
+];
+const NO: &[&str] = &["no", "nope", "nah", "not", "never", "negative", "wrong", "incorrect"];
+const INDIFFERENT: &[&str] = &[
+    "doesn matter", "does not matter", "doesn really matter", "don care", "not care",
+    "no preference", "either is fine", "either one is fine", "either way", "whatever",
+    "any time", "anytime", "whenever", "no rush", "no hurry", "no deadline", "no time limit",
+    "any order", "either order", "whichever", "up to you", "your call", "it fine", "is fine",
+    "that fine", "no problem", "not important", "not a problem", "not needed", "no need",
+    "not necessary",
+];
+const ORDINALS: &[(&str, usize)] = &[
+    ("the first", 0),
+    ("first one", 0),
+    ("former", 0),
+    ("option 1", 0),
+    ("option one", 0),
+    ("number 1", 0),
+    ("number one", 0),
+    ("the earlier", 0),
+    ("the second", 1),
+    ("second one", 1),
+    ("latter", 1),
+    ("option 2", 1),
+    ("option two", 1),
+    ("number 2", 1),
+    ("number two", 1),
+    ("the other one", 1),
+    ("the later", 1),
+    ("the last one", 1),
+];
+
+fn has_phrase(t: &[String], phrase: &str) -> bool {
+    let words: Vec<&str> = phrase.split(' ').collect();
+    t.windows(words.len())
+        .any(|w| w.iter().zip(&words).all(|(a, b)| a == b))
+}
+
+/// Reads what an answer says.
+pub fn parse(vocab: &Vocabulary, text: &str) -> Facts {
+    let t = tokens(text);
+    let mut f = Facts {
+        analysis: analyse(vocab, text),
+        ..Facts::default()
+    };
+    f.indifferent = INDIFFERENT.iter().any(|p| has_phrase(&t, p));
+    f.neither = ["neither", "none of them", "none of those", "not either", "nor"]
+        .iter()
+        .any(|p| has_phrase(&t, p));
+    f.both = ["both", "all of them", "all of those", "every one", "each of them", "all three", "all four", "all"]
+        .iter()
+        .any(|p| has_phrase(&t, p));
+    f.one = ["just one", "any one", "one is enough", "one of them", "only one", "one will do", "one would do", "single one", "either of them", "either one"]
+        .iter()
+        .any(|p| has_phrase(&t, p));
+    f.repeat = ["forever", "over and over", "again and again", "keep coming", "keep returning", "keep going", "repeatedly", "keep visiting", "indefinitely", "every time", "continuously"]
+        .iter()
+        .any(|p| has_phrase(&t, p));
+    f.once = ["once", "one time", "single visit", "one visit"].iter().any(|p| has_phrase(&t, p)) && !f.repeat;
+    f.no_stay = ["just touch", "no need to stay", "don stay", "not stay", "no stay", "move on", "right away", "straight away", "just pass", "just reach", "just go"]
+        .iter()
+        .any(|p| has_phrase(&t, p));
+    f.avoid_cue = ["stay away", "keep away", "avoid", "stay clear", "keep clear", "careful", "keep your distance", "steer clear", "don touch", "not touch", "don go near", "not go near", "keep off", "stay off", "not hit", "don hit", "don bump", "not bump", "keep out", "stay out"]
+        .iter()
+        .any(|p| has_phrase(&t, p.replace("don ", "not ").as_str()) || has_phrase(&t, p));
+    f.ordinal = ORDINALS
+        .iter()
+        .find(|(p, _)| has_phrase(&t, p))
+        .map(|(_, k)| *k);
+    f.yes = first_polarity(&t);
+    let mut i = 0;
+    while i < t.len() {
+        if let Some((cue, n)) = time_at(&t, i, vocab.dt) {
+            match cue {
+                TimeCue::Window { lo, hi } => {
+                    if f.window.is_none() {
+                        f.window = Some((lo, hi));
+                    }
+                }
+                TimeCue::Stay(d) => f.stay = Some(d),
+            }
+            i += n;
+        } else {
+            i += 1;
+        }
+    }
+    if f.window.is_none() && f.stay.is_none() {
+        f.window = bare_number(&t, vocab.dt);
+    }
+    f
+}
+
+/// The first yes/no word, reading "not" only where it starts a clause ("not that one") so a
+/// negation inside a sentence ("it does not matter") is not a "no".
+fn first_polarity(t: &[String]) -> Option<bool> {
+    for (i, w) in t.iter().enumerate() {
+        let clause_start = i == 0 || is_punct(&t[i - 1]);
+        if YES.contains(&w.as_str()) {
+            // "please don't" is a refusal, "not sure" is no answer
+            if w == "please" && t.get(i + 1).is_some_and(|n| n == "not") {
+                return Some(false);
+            }
+            return Some(true);
+        }
+        if NO.contains(&w.as_str()) && (w != "not" || clause_start) && w != "never" {
+            return Some(false);
+        }
+        if w == "never" && clause_start {
+            return Some(false);
+        }
+    }
+    None
+}
+
+/// A bare number with a unit ("2 seconds", "about 1.5 s") read as a deadline.
+fn bare_number(t: &[String], dt: f64) -> Option<(Option<f64>, Option<f64>)> {
+    t.iter().enumerate().find_map(|(i, w)| {
+        let v = crate::text::number(w)?;
+        let scale = crate::lexicon::unit_seconds(t.get(i + 1)?)?.unwrap_or(dt);
+        Some((None, Some(v * scale)))
+    })
+}
+
+/// What an answer teaches about the question it answers; empty when it cannot be read.
+pub fn interpret(vocab: &Vocabulary, contrast: &Contrast, facts: &Facts) -> Vec<Constraint> {
+    if let Some(goal) = &contrast.goal {
+        if contrast.question.attribute == "time_window" {
+            if let Some((lo, hi)) = facts.window {
+                let lo = vocab.snap(lo.unwrap_or(0.0));
+                let hi = vocab.snap(hi.unwrap_or(vocab.horizon));
+                let window = Interval::new(lo.min(hi), hi.max(lo));
+                return vec![Constraint::Window { goal: goal.clone(), window }];
+            }
+        }
+        if contrast.question.attribute == "stay" {
+            if let Some(d) = facts.stay.or(facts.window.and_then(|w| w.1)) {
+                return vec![Constraint::Stay { goal: goal.clone(), stay: Some(vocab.snap(d)) }];
+            }
+            if facts.no_stay {
+                return vec![Constraint::Stay { goal: goal.clone(), stay: None }];
+            }
+        }
+    }
+    if let Some(k) = facts.ordinal {
+        if let Some((_, c)) = contrast.options.get(k) {
+            return c.clone();
+        }
+    }
+    if let Some(c) = from_mentions(contrast, facts) {
+        return c;
+    }
+    if facts.neither && !contrast.neither.is_empty() {
+        return contrast.neither.clone();
+    }
+    if facts.both && !contrast.both.is_empty() {
+        return contrast.both.clone();
+    }
+    match contrast.question.attribute.as_str() {
+        "choice" if facts.one => return contrast.indifferent.clone(),
+        "repeat" if facts.repeat || facts.once => {
+            let k = if facts.repeat { 0 } else { 1 };
+            return contrast.options.get(k).map(|o| o.1.clone()).unwrap_or_default();
+        }
+        "avoid" if facts.avoid_cue && facts.yes != Some(false) => return contrast.yes.clone(),
+        _ => {}
+    }
+    if facts.indifferent && !contrast.indifferent.is_empty() {
+        return contrast.indifferent.clone();
+    }
+    match facts.yes {
+        Some(true) if !contrast.yes.is_empty() => contrast.yes.clone(),
+        Some(false) if !contrast.no.is_empty() => contrast.no.clone(),
+        _ => Vec::new(),
+    }
+}
+
+/// Reads referents the answer names against the question's options.
+fn from_mentions(contrast: &Contrast, facts: &Facts) -> Option<Vec<Constraint>> {
+    let a = &facts.analysis;
+    let option_ids: Vec<&str> = contrast.options.iter().map(|(id, _)| id.as_str()).collect();
+    // the best-matching option each mention names, or its top referent
+    let named: Vec<(usize, String, Role)> = a
+        .mentions
+        .iter()
+        .enumerate()
+        .filter_map(|(i, m)| {
+            let hit = m
+                .matches
+                .iter()
+                .find(|x| option_ids.contains(&x.id.as_str()))
+                .or(m.matches.first())?;
+            Some((i, hit.id.clone(), m.role))
+        })
+        .collect();
+    if named.is_empty() {
+        return None;
+    }
+    let attribute = contrast.question.attribute.as_str();
+    if attribute == "order" {
+        if let Some(&(e, _)) = a.before.first() {
+            let first = &a.mentions[e].matches.first()?.id;
+            return contrast.options.iter().find(|(id, _)| id == first).map(|o| o.1.clone());
+        }
+        let (_, id, _) = named.iter().find(|(_, id, _)| option_ids.contains(&id.as_str()))?;
+        // "the cafe first" names the earlier one; "the bank last" the later one
+        let words: Vec<&str> = a.mentions.iter().flat_map(|m| m.words.iter().map(String::as_str)).collect();
+        let later = facts.analysis.before.is_empty() && words.contains(&"last");
+        let idx = option_ids.iter().position(|o| o == id)?;
+        let idx = if later { 1 - idx.min(1) } else { idx };
+        return contrast.options.get(idx).map(|o| o.1.clone());
+    }
+    if attribute == "avoid" {
+        let (_, id, role) = named.iter().find(|(_, id, _)| option_ids.contains(&id.as_str()))?;
+        let wanted = *role == Role::Avoid || facts.avoid_cue || facts.yes == Some(true);
+        let wanted = wanted && facts.yes != Some(false) && !facts.indifferent;
+        return Some(vec![Constraint::Avoid { id: id.clone(), wanted }]);
+    }
+    if attribute != "object" {
+        return None;
+    }
+    let positive: Vec<&String> = named.iter().filter(|n| n.2 == Role::Goal).map(|n| &n.1).collect();
+    let negative: Vec<&String> = named.iter().filter(|n| n.2 == Role::Avoid).map(|n| &n.1).collect();
+    let mut out = Vec::new();
+    for id in &negative {
+        out.push(Constraint::Goal { id: (*id).clone(), wanted: false });
+    }
+    if let Some(id) = positive.iter().find(|id| option_ids.contains(&id.as_str())) {
+        if contrast.options.len() == 1 && facts.yes == Some(false) && negative.is_empty() {
+            return Some(contrast.no.clone());
+        }
+        let chosen = contrast.options.iter().find(|(o, _)| o == *id).map(|o| o.1.clone()).unwrap_or_default();
+        out.extend(chosen);
+        return Some(out);
+    }
+    if let Some(other) = positive.first() {
+        // a referent outside the options: it is the goal, and the options are not
+        out.push(Constraint::Goal { id: (*other).clone(), wanted: true });
+        for o in &option_ids {
+            if o != other {
+                out.push(Constraint::Goal { id: o.to_string(), wanted: false });
+            }
+        }
+        return Some(out);
+    }
+    (!out.is_empty()).then_some(out)
+}
