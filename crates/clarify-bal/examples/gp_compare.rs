@@ -40,6 +40,12 @@ fn main() {
             if let Some(v) = env("GP_RESTARTS") {
                 config.restarts = v;
             }
+            if let Some(v) = std::env::var("GP_FTOL")
+                .ok()
+                .and_then(|v| v.parse::<f64>().ok())
+            {
+                config.lbfgs.f_tol = v;
+            }
             if let Some(v) = env("GP_OPTIMIZED") {
                 config.optimized_starts = v;
             }
@@ -76,11 +82,12 @@ fn main() {
                 / test.y.len() as f64)
                 .sqrt();
             println!(
-                "{{\"impl\": \"clarify\", \"kernel\": \"{kernel:?}\", \"n\": {n}, \"fit_ms_median\": {:.3}, \"fit_ms_min\": {:.3}, \"predict_500_ms\": {predict_ms:.3}, \"rmse\": {rmse:.4}, \"noise_sd\": {:.4}, \"evals\": {}}}",
+                "{{\"impl\": \"clarify\", \"kernel\": \"{kernel:?}\", \"n\": {n}, \"fit_ms_median\": {:.3}, \"fit_ms_min\": {:.3}, \"predict_500_ms\": {predict_ms:.3}, \"rmse\": {rmse:.4}, \"noise_sd\": {:.4}, \"evals\": {}, \"iters\": {}}}",
                 times[times.len() / 2],
                 times[0],
                 gp.observation_noise(0.0).sqrt(),
-                gp.report().evaluations
+                gp.report().evaluations,
+                gp.report().iterations
             );
         }
     }

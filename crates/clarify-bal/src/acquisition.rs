@@ -98,13 +98,23 @@ mod tests {
     #[test]
     fn a_large_lambda_prefers_high_utility() {
         let preds = [p(0.9, 0.01), p(0.1, 0.5)];
-        assert_eq!(choose_challenger(&preds, 0.01, 10.0, |_| false).unwrap().index, 0);
+        assert_eq!(
+            choose_challenger(&preds, 0.01, 10.0, |_| false)
+                .unwrap()
+                .index,
+            0
+        );
     }
 
     #[test]
     fn excluded_points_are_never_chosen() {
         let preds = [p(0.1, 0.9), p(0.1, 0.2)];
-        assert_eq!(choose_challenger(&preds, 0.01, 0.0, |i| i == 0).unwrap().index, 1);
+        assert_eq!(
+            choose_challenger(&preds, 0.01, 0.0, |i| i == 0)
+                .unwrap()
+                .index,
+            1
+        );
         assert!(choose_challenger(&preds, 0.01, 0.0, |_| true).is_none());
     }
 
@@ -124,8 +134,13 @@ mod tests {
             noise_floor: 1e-4,
             mean: 0.0,
         };
-        let gp = GaussianProcess::with_hyperparameters(&obs, KernelKind::Matern52, InputScaling::Identity, &h)
-            .unwrap();
+        let gp = GaussianProcess::with_hyperparameters(
+            &obs,
+            KernelKind::Matern52,
+            InputScaling::Identity,
+            &h,
+        )
+        .unwrap();
         let pool = vec![vec![0.05], vec![0.15], vec![2.0], vec![0.3]];
         let preds = gp.predict(&pool).unwrap();
         let c = choose_challenger(&preds, gp.observation_noise(0.0), 0.0, |_| false).unwrap();
@@ -148,7 +163,9 @@ mod tests {
             noise_floor: 1e-3,
             mean: 0.0,
         };
-        let pool: Vec<Vec<f64>> = (0..6).map(|i| vec![i as f64 * 0.3, 1.0 - i as f64 * 0.2]).collect();
+        let pool: Vec<Vec<f64>> = (0..6)
+            .map(|i| vec![i as f64 * 0.3, 1.0 - i as f64 * 0.2])
+            .collect();
         let mut obs = vec![Observation {
             point: vec![5.0, 5.0],
             value: 0.5,
@@ -161,8 +178,13 @@ mod tests {
                 value: 0.1 * i as f64,
                 noise_var: 0.0025,
             });
-            let gp = GaussianProcess::with_hyperparameters(&obs, KernelKind::Matern52, InputScaling::Identity, &h)
-                .unwrap();
+            let gp = GaussianProcess::with_hyperparameters(
+                &obs,
+                KernelKind::Matern52,
+                InputScaling::Identity,
+                &h,
+            )
+            .unwrap();
             let e = posterior_entropy(&gp.joint_covariance(&pool).unwrap(), pool.len());
             assert!(e < last, "round {i}: {e} !< {last}");
             last = e;

@@ -31,7 +31,9 @@ pub enum BalError {
         source: BoxError,
     },
     /// The latent codec returned the wrong number or size of vectors.
-    #[error("latent codec returned {found} for {requested} specifications (expected vectors of length {dim}); the codec and the episode disagree on the latent dimension")]
+    #[error(
+        "latent codec returned {found} for {requested} specifications (expected vectors of length {dim}); the codec and the episode disagree on the latent dimension"
+    )]
     CodecShape {
         /// How many were asked for.
         requested: usize,
@@ -49,7 +51,9 @@ pub enum BalError {
         source: BoxError,
     },
     /// The language module proposed no candidate.
-    #[error("the language module proposed no candidate specification for {instruction:?}; rephrase the instruction or check that the scene has what it names")]
+    #[error(
+        "the language module proposed no candidate specification for {instruction:?}; rephrase the instruction or check that the scene has what it names"
+    )]
     NoCandidates {
         /// The instruction.
         instruction: String,

@@ -38,6 +38,9 @@ pub struct Universe {
     dim: usize,
 }
 
+/// A task before embedding: formula, goal propositions, ordering.
+type RawTask = (Ltl, Vec<usize>, Option<(usize, usize)>);
+
 fn eventually(a: Ltl) -> Ltl {
     Ltl::Finally(Box::new(a))
 }
@@ -62,19 +65,27 @@ impl Universe {
             }
         }
         let p = |i: usize| Ltl::prop(format!("p{i}"));
-        let mut raw: Vec<(Ltl, Vec<usize>, Option<(usize, usize)>)> = Vec::new();
+        let mut raw: Vec<RawTask> = Vec::new();
         for i in 0..n_props {
             raw.push((eventually(p(i)), vec![i], None));
         }
         for i in 0..n_props {
             for j in i + 1..n_props {
-                raw.push((Ltl::and(eventually(p(i)), eventually(p(j))), vec![i, j], None));
+                raw.push((
+                    Ltl::and(eventually(p(i)), eventually(p(j))),
+                    vec![i, j],
+                    None,
+                ));
             }
         }
         for i in 0..n_props {
             for j in 0..n_props {
                 if i != j {
-                    raw.push((eventually(Ltl::and(p(i), eventually(p(j)))), vec![i, j], Some((i, j))));
+                    raw.push((
+                        eventually(Ltl::and(p(i), eventually(p(j)))),
+                        vec![i, j],
+                        Some((i, j)),
+                    ));
                 }
             }
         }
@@ -178,7 +189,9 @@ impl LatentCodec for FakeCodec {
                     .by_formula
                     .get(&f)
                     .map(|&i| self.universe.tasks[i].point.clone())
-                    .ok_or_else(|| format!("fake codec cannot encode {f}: not in its universe").into())
+                    .ok_or_else(|| {
+                        format!("fake codec cannot encode {f}: not in its universe").into()
+                    })
             })
             .collect()
     }
@@ -220,9 +233,9 @@ impl LatentCodec for HashCodec {
             .iter()
             .map(|s| {
                 let text = canonical_formula(s);
-                let seed = text
-                    .bytes()
-                    .fold(0xCBF2_9CE4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01B3));
+                let seed = text.bytes().fold(0xCBF2_9CE4_8422_2325u64, |h, b| {
+                    (h ^ u64::from(b)).wrapping_mul(0x100_0000_01B3)
+                });
                 let mut r = SplitMix64::new(seed);
                 (0..self.dim).map(|_| r.normal()).collect()
             })
@@ -298,7 +311,12 @@ impl LanguageModule for FakeLanguage {
         Ok(self.initial.clone())
     }
 
-    fn ask(&mut self, best: &Spec, challenger: &Spec, _dialogue: &[Turn]) -> Result<Question, BoxError> {
+    fn ask(
+        &mut self,
+        best: &Spec,
+        challenger: &Spec,
+        _dialogue: &[Turn],
+    ) -> Result<Question, BoxError> {
         self.calls[1] += 1;
         Ok(Question {
             text: format!(

@@ -131,7 +131,7 @@ pub struct RoundRecord {
     pub best: SpecRecord,
     /// μ(z_best).
     pub best_mean: f64,
-    /// Posterior differential entropy over the candidates.
+    /// Posterior differential entropy over the candidates (in the configured scope).
     pub entropy: f64,
     /// The plan summary of φ_best, when it was planned this round.
     pub plan: Option<serde_json::Value>,
@@ -189,8 +189,8 @@ pub struct EndRecord {
 pub enum Record {
     /// The first line.
     Header(HeaderRecord),
-    /// A completed round.
-    Round(RoundRecord),
+    /// A completed round (boxed: it is much larger than the other records).
+    Round(Box<RoundRecord>),
     /// The last line of a finished episode.
     End(EndRecord),
 }
@@ -283,7 +283,10 @@ pub fn parse_journal(text: &str, name: &str) -> Result<JournalContents, BalError
     if header.version != JOURNAL_VERSION {
         return Err(err(
             1,
-            format!("version {} is not the supported {JOURNAL_VERSION}", header.version),
+            format!(
+                "version {} is not the supported {JOURNAL_VERSION}",
+                header.version
+            ),
         ));
     }
     let mut rounds = Vec::new();
@@ -294,10 +297,15 @@ pub fn parse_journal(text: &str, name: &str) -> Result<JournalContents, BalError
                 if r.round != rounds.len() {
                     return Err(err(k + 2, format!("round {} out of order", r.round)));
                 }
-                rounds.push(r)
+                rounds.push(*r)
             }
             Record::End(e) if end.is_none() => end = Some(e),
-            _ => return Err(err(k + 2, "record after the end, or a second header".into())),
+            _ => {
+                return Err(err(
+                    k + 2,
+                    "record after the end, or a second header".into(),
+                ));
+            }
         }
     }
     Ok(JournalContents {

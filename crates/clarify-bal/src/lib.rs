@@ -38,7 +38,7 @@ pub use error::BalError;
 pub use gp::{GaussianProcess, GpConfig, GpError, Hyperparameters, Observation, Prediction};
 pub use journal::{Journal, JournalContents, Record, parse_journal, read_journal};
 pub use pool::{PoolConfig, canonical_formula};
-pub use stopping::{StopMode, StopReason};
+pub use stopping::{EntropyScope, StopMode, StopReason};
 pub use traits::{
     BoxError, Candidate, LanguageModule, LatentCodec, PlanSummary, Question, SpecPlanner, Turn,
     User,

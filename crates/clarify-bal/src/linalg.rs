@@ -203,7 +203,9 @@ impl Cholesky {
 
     /// `log det(L Lᵀ)`.
     pub fn log_det(&self) -> f64 {
-        2.0 * (0..self.n).map(|i| self.l[i * self.n + i].ln()).sum::<f64>()
+        2.0 * (0..self.n)
+            .map(|i| self.l[i * self.n + i].ln())
+            .sum::<f64>()
     }
 
     /// Solves `L x = b` in place.
@@ -256,7 +258,9 @@ mod tests {
 
     fn spd(n: usize) -> Vec<f64> {
         // A = B Bᵀ + n I with a fixed, irregular B.
-        let b: Vec<f64> = (0..n * n).map(|k| ((k * 37 % 11) as f64 - 5.0) / 7.0).collect();
+        let b: Vec<f64> = (0..n * n)
+            .map(|k| ((k * 37 % 11) as f64 - 5.0) / 7.0)
+            .collect();
         let mut a = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {

@@ -136,10 +136,15 @@ pub fn build_pool<L: LanguageModule + ?Sized, C: LatentCodec + ?Sized>(
             origin: Origin::Candidate(i),
         });
     }
-    let mut samples: Vec<Vec<f64>> = Vec::with_capacity(config.prior_samples + config.local_samples);
+    let mut samples: Vec<Vec<f64>> =
+        Vec::with_capacity(config.prior_samples + config.local_samples);
     let mut origins = Vec::with_capacity(samples.capacity());
     for _ in 0..config.prior_samples {
-        samples.push((0..dim).map(|_| rng.sample::<f64, _>(StandardNormal)).collect());
+        samples.push(
+            (0..dim)
+                .map(|_| rng.sample::<f64, _>(StandardNormal))
+                .collect(),
+        );
         origins.push(Origin::PriorSample);
     }
     for _ in 0..config.local_samples {
@@ -156,12 +161,10 @@ pub fn build_pool<L: LanguageModule + ?Sized, C: LatentCodec + ?Sized>(
         ..PoolStats::default()
     };
     let t = Instant::now();
-    let decoded = codec
-        .decode(&samples)
-        .map_err(|source| BalError::Codec {
-            stage: "decode",
-            source,
-        })?;
+    let decoded = codec.decode(&samples).map_err(|source| BalError::Codec {
+        stage: "decode",
+        source,
+    })?;
     let mut vae_ms = t.elapsed().as_secs_f64() * 1e3;
     if decoded.len() != samples.len() {
         return Err(BalError::CodecShape {

@@ -17,6 +17,18 @@ pub enum StopMode {
     Budget,
 }
 
+/// What the auto-stop test compares from round to round.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EntropyScope {
+    /// ½ log det(2πe Σ) over the whole candidate pool (the paper's measure).
+    #[default]
+    Total,
+    /// The same divided by the number of candidates, so that a candidate set that grows or
+    /// shrinks between rounds does not by itself move the measure.
+    PerCandidate,
+}
+
 /// Why an episode ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -89,7 +101,13 @@ mod tests {
     #[test]
     fn a_decrease_in_between_resets_the_count() {
         let mut p = EntropyPlateau::new(2, 1e-6);
-        for (e, want) in [(5.0, false), (5.1, false), (4.0, false), (4.2, false), (3.0, false)] {
+        for (e, want) in [
+            (5.0, false),
+            (5.1, false),
+            (4.0, false),
+            (4.2, false),
+            (3.0, false),
+        ] {
             assert_eq!(p.observe(e), want, "at {e}");
         }
         assert_eq!(p.history().len(), 5);

@@ -54,7 +54,10 @@ pub struct Dataset {
 /// Draws `n` points in dimension `dim` (≥ 8) with Gaussian noise of standard deviation
 /// `noise_sd`: for each point, `dim` uniforms for x, then two uniforms for the noise.
 pub fn dataset(n: usize, dim: usize, seed: u64, noise_sd: f64) -> Dataset {
-    assert!(dim >= 8, "the synthetic test function uses eight coordinates");
+    assert!(
+        dim >= 8,
+        "the synthetic test function uses eight coordinates"
+    );
     let mut rng = SplitMix64::new(seed);
     let mut x = Vec::with_capacity(n);
     let mut y = Vec::with_capacity(n);
@@ -93,7 +96,20 @@ mod tests {
         let v: Vec<f64> = (0..20000).map(|_| r.normal()).collect();
         let mean = v.iter().sum::<f64>() / v.len() as f64;
         let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
-        assert!(mean.abs() < 0.03 && (var - 1.0).abs() < 0.05, "{mean} {var}");
+        assert!(
+            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
+            "{mean} {var}"
+        );
+    }
+
+    #[test]
+    fn the_python_port_draws_the_same_targets() {
+        // Printed by bench/botorch/compare.py ("data check"); both sides must agree.
+        let want = [0.9591681572796977, -1.1611590965089396, 0.0563127624092539];
+        let got = dataset(3, 16, train_seed(3), 0.05).y;
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "{g} vs {w}");
+        }
     }
 
     #[test]

@@ -119,7 +119,12 @@ impl<T: LanguageModule + ?Sized> LanguageModule for &mut T {
     fn propose(&mut self, instruction: &str) -> Result<Vec<Candidate>, BoxError> {
         (**self).propose(instruction)
     }
-    fn ask(&mut self, best: &Spec, challenger: &Spec, dialogue: &[Turn]) -> Result<Question, BoxError> {
+    fn ask(
+        &mut self,
+        best: &Spec,
+        challenger: &Spec,
+        dialogue: &[Turn],
+    ) -> Result<Question, BoxError> {
         (**self).ask(best, challenger, dialogue)
     }
     fn score(
@@ -149,7 +154,12 @@ impl<T: LanguageModule + ?Sized> LanguageModule for Box<T> {
     fn propose(&mut self, instruction: &str) -> Result<Vec<Candidate>, BoxError> {
         (**self).propose(instruction)
     }
-    fn ask(&mut self, best: &Spec, challenger: &Spec, dialogue: &[Turn]) -> Result<Question, BoxError> {
+    fn ask(
+        &mut self,
+        best: &Spec,
+        challenger: &Spec,
+        dialogue: &[Turn],
+    ) -> Result<Question, BoxError> {
         (**self).ask(best, challenger, dialogue)
     }
     fn score(

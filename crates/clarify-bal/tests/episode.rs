@@ -155,8 +155,16 @@ fn budget_mode_asks_exactly_the_budget() {
         budget: 4,
         ..config(StopMode::Budget)
     };
-    let r = run_episode(&mut language, &mut user, &codec, &mut FakePlanner::default(), "go", &cfg, None)
-        .unwrap();
+    let r = run_episode(
+        &mut language,
+        &mut user,
+        &codec,
+        &mut FakePlanner::default(),
+        "go",
+        &cfg,
+        None,
+    )
+    .unwrap();
     assert_eq!(r.reason, StopReason::BudgetExhausted);
     assert_eq!((r.rounds, user.answered), (4, 4));
     // In budget mode the user judges only the final plan.
@@ -174,16 +182,30 @@ fn auto_stop_ends_on_an_entropy_plateau_or_the_budget() {
         budget: 30,
         ..config(StopMode::Auto)
     };
-    let r = run_episode(&mut language, &mut user, &codec, &mut FakePlanner::default(), "go", &cfg, None)
-        .unwrap();
+    let r = run_episode(
+        &mut language,
+        &mut user,
+        &codec,
+        &mut FakePlanner::default(),
+        "go",
+        &cfg,
+        None,
+    )
+    .unwrap();
     assert_eq!(r.entropy.len(), r.rounds + 1);
     if r.reason == StopReason::EntropyPlateau {
         let h = &r.entropy;
         let n = h.len();
         assert!(n >= 3);
-        assert!(h[n - 1] >= h[n - 2] - 1e-3 && h[n - 2] >= h[n - 3] - 1e-3, "{h:?}");
+        assert!(
+            h[n - 1] >= h[n - 2] - 1e-3 && h[n - 2] >= h[n - 3] - 1e-3,
+            "{h:?}"
+        );
     } else {
-        assert!(matches!(r.reason, StopReason::BudgetExhausted | StopReason::NoChallenger));
+        assert!(matches!(
+            r.reason,
+            StopReason::BudgetExhausted | StopReason::NoChallenger
+        ));
     }
     assert_eq!(user.judged, 1);
 }
@@ -208,7 +230,11 @@ fn ungroundable_formulas_never_reach_the_user() {
     let journal = parse_journal(&buf.text(), "test").unwrap();
     for r in &journal.rounds {
         if let Some(q) = &r.query {
-            assert!(!q.challenger.formula.contains("p5"), "{}", q.challenger.formula);
+            assert!(
+                !q.challenger.formula.contains("p5"),
+                "{}",
+                q.challenger.formula
+            );
             assert!(q.pool.grounded < q.pool.decoded || q.pool.decoded == 0);
         }
     }
@@ -242,7 +268,10 @@ fn replaying_a_journal_reproduces_the_episode_exactly() {
         Some(Journal::to_writer(second.clone())),
     )
     .unwrap();
-    assert_eq!(without_timings(&first.text()), without_timings(&second.text()));
+    assert_eq!(
+        without_timings(&first.text()),
+        without_timings(&second.text())
+    );
     assert_eq!(r2.formula, r1.formula);
     assert_eq!(r2.dialogue, r1.dialogue);
     assert_eq!(r2.replayed_rounds, r1.rounds + 1);
@@ -290,7 +319,10 @@ fn a_crashed_episode_resumes_without_asking_answered_questions_again() {
         Some(Journal::create(&path).unwrap()),
     )
     .unwrap();
-    assert_eq!(user.answered, 3, "only the three unanswered questions are asked");
+    assert_eq!(
+        user.answered, 3,
+        "only the three unanswered questions are asked"
+    );
     assert_eq!(resumed.replayed_rounds, 3);
     assert_eq!(resumed.formula, reference.formula);
     assert_eq!(resumed.dialogue, reference.dialogue);
@@ -324,12 +356,23 @@ fn the_episode_can_be_driven_step_by_step() {
         assert!(steps < 40);
         prompt = match prompt {
             Prompt::Approval { formula, .. } => {
-                assert!(matches!(state.give_answer("x"), Err(BalError::WrongPhase { .. })));
+                assert!(matches!(
+                    state.give_answer("x"),
+                    Err(BalError::WrongPhase { .. })
+                ));
                 state.approve(formula == truth).unwrap()
             }
-            Prompt::Question { question, best, challenger, .. } => {
+            Prompt::Question {
+                question,
+                best,
+                challenger,
+                ..
+            } => {
                 assert_ne!(canonical_formula(&best), canonical_formula(&challenger));
-                assert!(matches!(state.approve(true), Err(BalError::WrongPhase { .. })));
+                assert!(matches!(
+                    state.approve(true),
+                    Err(BalError::WrongPhase { .. })
+                ));
                 let a = clarify_bal::User::<clarify_bal::fakes::FakePlan>::answer(
                     &mut user,
                     &question,
@@ -345,7 +388,10 @@ fn the_episode_can_be_driven_step_by_step() {
         };
     }
     // Asking again after the end is harmless.
-    assert!(matches!(state.next_prompt().unwrap(), Prompt::Finished { .. }));
+    assert!(matches!(
+        state.next_prompt().unwrap(),
+        Prompt::Finished { .. }
+    ));
     let result = state.into_result().unwrap();
     assert_eq!(result.formula, truth);
 }
@@ -363,10 +409,16 @@ fn an_unreadable_answer_is_reported_as_a_language_error() {
         None,
     )
     .unwrap();
-    assert!(matches!(state.next_prompt().unwrap(), Prompt::Question { .. }));
+    assert!(matches!(
+        state.next_prompt().unwrap(),
+        Prompt::Question { .. }
+    ));
     assert!(matches!(
         state.give_answer("no idea"),
-        Err(BalError::Language { stage: "score an answer", .. })
+        Err(BalError::Language {
+            stage: "score an answer",
+            ..
+        })
     ));
 }
 

@@ -17,7 +17,7 @@ use crate::error::BalError;
 use crate::gp::{GpConfig, InputScaling};
 use crate::journal::{Journal, JournalContents};
 use crate::pool::PoolConfig;
-use crate::stopping::{StopMode, StopReason};
+use crate::stopping::{EntropyScope, StopMode, StopReason};
 use crate::traits::{LanguageModule, LatentCodec, SpecPlanner, Turn, User};
 use clarify_logic::Spec;
 
@@ -34,6 +34,8 @@ pub struct EpisodeConfig {
     pub patience: usize,
     /// Smallest entropy decrease (nats) that counts as a decrease.
     pub min_entropy_decrease: f64,
+    /// What the entropy test compares.
+    pub entropy_scope: EntropyScope,
     /// How S_t is sampled.
     pub pool: PoolConfig,
     /// The utility model.
@@ -54,6 +56,7 @@ impl Default for EpisodeConfig {
             stop: StopMode::Approval,
             patience: 2,
             min_entropy_decrease: 1e-3,
+            entropy_scope: EntropyScope::Total,
             pool: PoolConfig::default(),
             gp: GpConfig {
                 // The VAE latent prior is N(0, I): ±3 covers it, and a fixed box keeps the
@@ -140,7 +143,7 @@ pub struct EpisodeResult<P> {
     pub approved: Option<bool>,
     /// Milliseconds per stage over the episode.
     pub timings: StageTimings,
-    /// Posterior entropy over the candidates, one per round.
+    /// Posterior entropy over the candidates (in the configured scope), one per round.
     pub entropy: Vec<f64>,
     /// Rounds taken from a journal instead of asking (resume).
     pub replayed_rounds: usize,
@@ -172,25 +175,25 @@ where
                 state.approve(verdict)?
             }
             Prompt::Question { question, .. } => {
-                let answer = user
-                    .answer(&question, state.dialogue())
-                    .map_err(|source| BalError::User {
-                        stage: "answer",
-                        source,
-                    })?;
+                let answer =
+                    user.answer(&question, state.dialogue())
+                        .map_err(|source| BalError::User {
+                            stage: "answer",
+                            source,
+                        })?;
                 state.give_answer(&answer)?
             }
             Prompt::Finished { .. } => break,
         };
     }
-    if state.needs_final_approval() {
-        if let Some(plan) = state.current_plan() {
-            let verdict = user.approves(plan).map_err(|source| BalError::User {
-                stage: "approve",
-                source,
-            })?;
-            state.record_final_approval(verdict)?;
-        }
+    if state.needs_final_approval()
+        && let Some(plan) = state.current_plan()
+    {
+        let verdict = user.approves(plan).map_err(|source| BalError::User {
+            stage: "approve",
+            source,
+        })?;
+        state.record_final_approval(verdict)?;
     }
     state.into_result()
 }
@@ -211,7 +214,14 @@ where
     P: SpecPlanner + ?Sized,
     U: User<P::Plan> + ?Sized,
 {
-    let state = EpisodeState::new(language, codec, planner, instruction, config.clone(), journal)?;
+    let state = EpisodeState::new(
+        language,
+        codec,
+        planner,
+        instruction,
+        config.clone(),
+        journal,
+    )?;
     drive(state, user)
 }
 

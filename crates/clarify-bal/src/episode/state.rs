@@ -14,13 +14,14 @@ use crate::acquisition::{best_by_mean, choose_challenger, posterior_entropy};
 use crate::error::BalError;
 use crate::gp::{GaussianProcess, GpConfig, Hyperparameters, Observation};
 use crate::journal::{
-    CandidateRecord, EndRecord, GpRecord, HeaderRecord, JOURNAL_VERSION, Journal,
-    JournalContents, ObservationKind, ObservationRecord, QueryRecord, Record, RoundRecord,
-    SpecRecord,
+    CandidateRecord, EndRecord, GpRecord, HeaderRecord, JOURNAL_VERSION, Journal, JournalContents,
+    ObservationKind, ObservationRecord, QueryRecord, Record, RoundRecord, SpecRecord,
 };
 use crate::pool::{build_pool, canonical_formula, checked_points};
-use crate::stopping::{EntropyPlateau, StopMode, StopReason};
-use crate::traits::{Candidate, LanguageModule, LatentCodec, PlanSummary, Question, SpecPlanner, Turn};
+use crate::stopping::{EntropyPlateau, EntropyScope, StopMode, StopReason};
+use crate::traits::{
+    Candidate, LanguageModule, LatentCodec, PlanSummary, Question, SpecPlanner, Turn,
+};
 
 /// What the episode waits for.
 #[derive(Debug, Clone, PartialEq)]
@@ -162,13 +163,23 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
     ) -> Result<Self, BalError> {
         config.validate()?;
         let t = Instant::now();
-        let proposed = language.propose(instruction).map_err(|source| BalError::Language {
-            stage: "propose candidates",
-            source,
-        })?;
+        let proposed = language
+            .propose(instruction)
+            .map_err(|source| BalError::Language {
+                stage: "propose candidates",
+                source,
+            })?;
         let language_ms = ms(t);
         let candidates = sanitise(proposed);
-        let mut state = Self::with_candidates(language, codec, planner, instruction, config, candidates, journal)?;
+        let mut state = Self::with_candidates(
+            language,
+            codec,
+            planner,
+            instruction,
+            config,
+            candidates,
+            journal,
+        )?;
         state.timings.language_ms += language_ms;
         Ok(state)
     }
@@ -183,7 +194,11 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         journal: Option<Journal>,
     ) -> Result<Self, BalError> {
         let header = previous.header;
-        let candidates = header.candidates.iter().map(CandidateRecord::to_candidate).collect();
+        let candidates = header
+            .candidates
+            .iter()
+            .map(CandidateRecord::to_candidate)
+            .collect();
         let mut state = Self::with_candidates(
             language,
             codec,
@@ -260,13 +275,20 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         }
     }
 
-    fn encode(&self, candidates: &[Candidate], t: &mut StageTimings) -> Result<Vec<Vec<f64>>, BalError> {
+    fn encode(
+        &self,
+        candidates: &[Candidate],
+        t: &mut StageTimings,
+    ) -> Result<Vec<Vec<f64>>, BalError> {
         let specs: Vec<Spec> = candidates.iter().map(|c| c.spec.clone()).collect();
         let start = Instant::now();
-        let points = self.codec.encode(&specs).map_err(|source| BalError::Codec {
-            stage: "encode",
-            source,
-        })?;
+        let points = self
+            .codec
+            .encode(&specs)
+            .map_err(|source| BalError::Codec {
+                stage: "encode",
+                source,
+            })?;
         t.vae_ms += ms(start);
         checked_points(points, specs.len(), self.codec.dim())
     }
@@ -364,7 +386,11 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
 
     /// The plan of the current φ_best, if it has been planned and the planner succeeded.
     pub fn current_plan(&self) -> Option<&P::Plan> {
-        let best = self.work.as_ref().map(|w| &w.best).or(self.last_best.as_ref())?;
+        let best = self
+            .work
+            .as_ref()
+            .map(|w| &w.best)
+            .or(self.last_best.as_ref())?;
         match &self.plan {
             Some((formula, Ok(plan))) if *formula == best.formula => Some(plan),
             _ => None,
@@ -454,7 +480,11 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             instruction: self.instruction.clone(),
         })?;
         let cov = gp.joint_covariance(&self.candidate_points)?;
-        let entropy = posterior_entropy(&cov, self.candidate_points.len());
+        let m = self.candidate_points.len();
+        let entropy = match self.config.entropy_scope {
+            EntropyScope::Total => posterior_entropy(&cov, m),
+            EntropyScope::PerCandidate => posterior_entropy(&cov, m) / m as f64,
+        };
         timings.gp_ms += ms(t);
         self.warm = Some(gp.hyperparameters().clone());
         let plateau = self.plateau.observe(entropy);
@@ -505,7 +535,10 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         let cached = matches!(&self.plan, Some((f, _)) if *f == work.best.formula);
         if !cached {
             let t = Instant::now();
-            let result = self.planner.plan(&work.best.spec).map_err(|e| e.to_string());
+            let result = self
+                .planner
+                .plan(&work.best.spec)
+                .map_err(|e| e.to_string());
             work.timings.planning_ms += ms(t);
             self.plan = Some((work.best.formula.clone(), result));
         }
@@ -658,7 +691,12 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         let t = Instant::now();
         let regenerated = self
             .language
-            .regenerate(&self.instruction, &self.dialogue, &self.candidates, &query.spec)
+            .regenerate(
+                &self.instruction,
+                &self.dialogue,
+                &self.candidates,
+                &query.spec,
+            )
             .map_err(|source| BalError::Language {
                 stage: "regenerate candidates",
                 source,
@@ -671,7 +709,10 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         }
         // The paper keeps the queried challenger in C_{t+1}; enforce it if the module forgot.
         let challenger_formula = &query.record.challenger.formula;
-        if !next.iter().any(|c| canonical_formula(&c.spec) == *challenger_formula) {
+        if !next
+            .iter()
+            .any(|c| canonical_formula(&c.spec) == *challenger_formula)
+        {
             next.push(Candidate {
                 spec: query.spec.clone(),
                 prior: u_challenger.clamp(0.0, 1.0),
@@ -695,7 +736,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             next_candidates: next.iter().map(CandidateRecord::of).collect(),
             timings: work.timings,
         };
-        self.journal_write(&Record::Round(record))?;
+        self.journal_write(&Record::Round(Box::new(record)))?;
         self.timings.add(&work.timings);
         self.candidates = next;
         self.candidate_points = points;
@@ -726,17 +767,17 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
                 next_candidates: Vec::new(),
                 timings: work.timings,
             };
-            self.journal_write(&Record::Round(record))?;
+            self.journal_write(&Record::Round(Box::new(record)))?;
             self.timings.add(&work.timings);
             self.last_best = Some(work.best);
         }
         self.replay.clear();
         self.reason = Some(reason);
         self.phase = Phase::Finished;
-        if self.config.stop != StopMode::Approval {
-            if let Some(v) = self.replay_final_approval.take() {
-                self.final_approval = Some(v);
-            }
+        if self.config.stop != StopMode::Approval
+            && let Some(v) = self.replay_final_approval.take()
+        {
+            self.final_approval = Some(v);
         }
         Ok(())
     }
@@ -751,14 +792,15 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
     fn replayed_approval(&mut self) -> Option<bool> {
         let rec = self.replay.front()?;
         let work = self.work.as_ref()?;
-        if rec.round == self.round && rec.best.formula == work.best.formula {
-            if let Some(v) = rec.approved {
-                if v {
-                    self.replay.pop_front();
-                }
-                self.replayed += usize::from(v);
-                return Some(v);
+        if rec.round == self.round
+            && rec.best.formula == work.best.formula
+            && let Some(v) = rec.approved
+        {
+            if v {
+                self.replay.pop_front();
             }
+            self.replayed += usize::from(v);
+            return Some(v);
         }
         self.diverge();
         None
@@ -771,7 +813,8 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         let query = work.query.as_ref()?;
         let same = rec.round == self.round
             && rec.best.formula == work.best.formula
-            && rec.query.as_ref().map(|q| &q.challenger.formula) == Some(&query.record.challenger.formula)
+            && rec.query.as_ref().map(|q| &q.challenger.formula)
+                == Some(&query.record.challenger.formula)
             && rec.question.as_ref() == Some(&query.question);
         match (same, rec.answer.clone()) {
             (true, Some(answer)) => {

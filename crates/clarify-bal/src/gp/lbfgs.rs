@@ -27,7 +27,7 @@ impl Default for LbfgsSettings {
             memory: 8,
             max_iters: 60,
             grad_tol: 1e-5,
-            f_tol: 1e-9,
+            f_tol: 1e-7,
         }
     }
 }
@@ -145,13 +145,18 @@ pub fn minimize_in_box(
         for _ in 0..30 {
             let mut trial: Vec<f64> = x.iter().zip(&d).map(|(xi, di)| xi + step * di).collect();
             project(&mut trial, lower, upper);
-            let decrease: f64 = g.iter().zip(trial.iter().zip(&x)).map(|(gi, (t, xi))| gi * (t - xi)).sum();
+            let decrease: f64 = g
+                .iter()
+                .zip(trial.iter().zip(&x))
+                .map(|(gi, (t, xi))| gi * (t - xi))
+                .sum();
             evals += 1;
-            if let Some(ft) = f(&trial, &mut g_new) {
-                if ft.is_finite() && ft <= fx + 1e-4 * decrease {
-                    accepted = Some((trial, ft));
-                    break;
-                }
+            if let Some(ft) = f(&trial, &mut g_new)
+                && ft.is_finite()
+                && ft <= fx + 1e-4 * decrease
+            {
+                accepted = Some((trial, ft));
+                break;
             }
             step *= 0.5;
         }
@@ -208,9 +213,18 @@ mod tests {
             max_iters: 500,
             ..LbfgsSettings::default()
         };
-        let r = minimize_in_box(rosenbrock, &[-1.2, 1.0], &[-5.0, -5.0], &[5.0, 5.0], &settings)
-            .unwrap();
-        assert!((r.x[0] - 1.0).abs() < 1e-4 && (r.x[1] - 1.0).abs() < 1e-4, "{r:?}");
+        let r = minimize_in_box(
+            rosenbrock,
+            &[-1.2, 1.0],
+            &[-5.0, -5.0],
+            &[5.0, 5.0],
+            &settings,
+        )
+        .unwrap();
+        assert!(
+            (r.x[0] - 1.0).abs() < 1e-4 && (r.x[1] - 1.0).abs() < 1e-4,
+            "{r:?}"
+        );
     }
 
     #[test]
@@ -221,8 +235,14 @@ mod tests {
             g[1] = 2.0 * (x[1] + 1.0);
             Some((x[0] - 3.0).powi(2) + (x[1] + 1.0).powi(2))
         };
-        let r = minimize_in_box(f, &[1.0, 1.0], &[0.0, 0.0], &[2.0, 2.0], &LbfgsSettings::default())
-            .unwrap();
+        let r = minimize_in_box(
+            f,
+            &[1.0, 1.0],
+            &[0.0, 0.0],
+            &[2.0, 2.0],
+            &LbfgsSettings::default(),
+        )
+        .unwrap();
         assert!((r.x[0] - 2.0).abs() < 1e-9 && r.x[1].abs() < 1e-9, "{r:?}");
         assert!(r.converged);
     }

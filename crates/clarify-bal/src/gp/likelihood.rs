@@ -147,12 +147,7 @@ impl MarginalLikelihood<'_> {
 
     fn data_term(&self, theta: &[f64], f: &Factorised) -> f64 {
         let c = theta[self.d + 2];
-        let fit: f64 = self
-            .y
-            .iter()
-            .zip(&f.alpha)
-            .map(|(y, a)| (y - c) * a)
-            .sum();
+        let fit: f64 = self.y.iter().zip(&f.alpha).map(|(y, a)| (y - c) * a).sum();
         0.5 * fit + 0.5 * f.chol.log_det() + 0.5 * self.n as f64 * (2.0 * std::f64::consts::PI).ln()
     }
 
@@ -211,7 +206,9 @@ mod tests {
         let y: Vec<f64> = (0..n)
             .map(|i| (3.0 * x[i * d]).sin() + 0.3 * x[i * d + d - 1])
             .collect();
-        let extra: Vec<f64> = (0..n).map(|i| if i % 3 == 0 { 0.05 } else { 0.0 }).collect();
+        let extra: Vec<f64> = (0..n)
+            .map(|i| if i % 3 == 0 { 0.05 } else { 0.0 })
+            .collect();
         (x, y, extra)
     }
 

@@ -33,7 +33,9 @@ pub enum GpError {
     #[error("the GP needs at least one observation to fit")]
     NoObservations,
     /// Points of different lengths were mixed.
-    #[error("observation {index} has dimension {found}, expected {expected} (all latent points must have the codec's dimension)")]
+    #[error(
+        "observation {index} has dimension {found}, expected {expected} (all latent points must have the codec's dimension)"
+    )]
     Dimension {
         /// Which observation or query point.
         index: usize,
@@ -43,13 +45,17 @@ pub enum GpError {
         expected: usize,
     },
     /// A value or coordinate was NaN or infinite.
-    #[error("observation {index} has a non-finite value or coordinate; utilities and latents must be finite")]
+    #[error(
+        "observation {index} has a non-finite value or coordinate; utilities and latents must be finite"
+    )]
     NonFinite {
         /// Which observation.
         index: usize,
     },
     /// No start of the hyperparameter search gave a factorisable covariance.
-    #[error("GP fit failed: the covariance was indefinite at every start (check the latent points for NaNs or huge values)")]
+    #[error(
+        "GP fit failed: the covariance was indefinite at every start (check the latent points for NaNs or huge values)"
+    )]
     NoStartFactorised,
     /// The covariance could not be factorised.
     #[error("GP covariance could not be factorised: {0}")]
@@ -208,6 +214,8 @@ pub struct FitReport {
     pub starts_optimized: usize,
     /// Objective evaluations over all starts.
     pub evaluations: usize,
+    /// L-BFGS iterations over all starts.
+    pub iterations: usize,
     /// Jitter added to the diagonal of the final covariance.
     pub jitter: f64,
 }
@@ -297,7 +305,13 @@ fn prepare(obs: &[Observation], scaling: InputScaling) -> Result<Prepared, GpErr
     let y_std = if var.sqrt() > 1e-9 { var.sqrt() } else { 1.0 };
     let mut x = Vec::with_capacity(obs.len() * dim);
     for o in obs {
-        x.extend(o.point.iter().zip(&shift).zip(&inv_span).map(|((v, s), i)| (v - s) * i));
+        x.extend(
+            o.point
+                .iter()
+                .zip(&shift)
+                .zip(&inv_span)
+                .map(|((v, s), i)| (v - s) * i),
+        );
     }
     Ok(Prepared {
         x,
@@ -323,7 +337,9 @@ fn resolve_priors(config: &GpConfig, dim: usize) -> ResolvedPriors {
     ResolvedPriors {
         lengthscale,
         outputscale: None,
-        noise: config.noise_prior.map(|(loc, scale)| LogNormal { loc, scale }),
+        noise: config
+            .noise_prior
+            .map(|(loc, scale)| LogNormal { loc, scale }),
     }
 }
 
@@ -406,6 +422,7 @@ impl GaussianProcess {
         screened.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut best: Option<(f64, Vec<f64>)> = None;
         let mut starts_optimized = 0;
+        let mut iterations = 0;
         for (_, t0) in screened.iter().take(config.optimized_starts.max(1)) {
             let run = lbfgs::minimize_in_box(
                 |t, g| ml.value_and_gradient(t, g),
@@ -417,6 +434,7 @@ impl GaussianProcess {
             starts_optimized += 1;
             if let Some(r) = run {
                 evaluations += r.evals;
+                iterations += r.iters;
                 if best.as_ref().is_none_or(|b| r.f < b.0) {
                     best = Some((r.f, r.x));
                 }
@@ -436,6 +454,7 @@ impl GaussianProcess {
                 objective,
                 starts_optimized,
                 evaluations,
+                iterations,
                 jitter: f.chol.jitter(),
             },
             hyper,
@@ -482,6 +501,7 @@ impl GaussianProcess {
                 objective: ml.value(&theta).unwrap_or(f64::NAN),
                 starts_optimized: 0,
                 evaluations: 1,
+                iterations: 0,
                 jitter: f.chol.jitter(),
             },
             hyper: hyper.clone(),

@@ -51,9 +51,13 @@ fn noise_free_gp_interpolates_its_observations() {
         })
         .collect();
     let h = hyper(2, 0.4, 1.0, 1e-12, 0.0);
-    let gp =
-        GaussianProcess::with_hyperparameters(&data, KernelKind::Matern52, InputScaling::Identity, &h)
-            .unwrap();
+    let gp = GaussianProcess::with_hyperparameters(
+        &data,
+        KernelKind::Matern52,
+        InputScaling::Identity,
+        &h,
+    )
+    .unwrap();
     let points: Vec<Vec<f64>> = data.iter().map(|o| o.point.clone()).collect();
     for (p, o) in gp.predict(&points).unwrap().iter().zip(&data) {
         assert!((p.mean - o.value).abs() < 1e-5, "{} vs {}", p.mean, o.value);
@@ -64,7 +68,11 @@ fn noise_free_gp_interpolates_its_observations() {
 #[test]
 fn joint_covariance_is_symmetric_with_the_predictive_variances_on_its_diagonal() {
     let d = synthetic::dataset(15, 8, 1, 0.05);
-    let data: Vec<Observation> = d.x.iter().zip(&d.y).map(|(x, y)| obs(x.clone(), *y, 0.0)).collect();
+    let data: Vec<Observation> =
+        d.x.iter()
+            .zip(&d.y)
+            .map(|(x, y)| obs(x.clone(), *y, 0.0))
+            .collect();
     let gp = GaussianProcess::fit(&data, &GpConfig::default()).unwrap();
     let q = synthetic::dataset(5, 8, 2, 0.0).x;
     let cov = gp.joint_covariance(&q).unwrap();
@@ -79,14 +87,15 @@ fn joint_covariance_is_symmetric_with_the_predictive_variances_on_its_diagonal()
 
 #[test]
 fn noisier_observations_leave_more_posterior_variance() {
-    let data = [
-        obs(vec![-1.0], 0.5, 0.2),
-        obs(vec![1.0], 0.5, 0.001),
-    ];
+    let data = [obs(vec![-1.0], 0.5, 0.2), obs(vec![1.0], 0.5, 0.001)];
     let h = hyper(1, 0.3, 1.0, 1e-4, 0.0);
-    let gp =
-        GaussianProcess::with_hyperparameters(&data, KernelKind::Matern52, InputScaling::Identity, &h)
-            .unwrap();
+    let gp = GaussianProcess::with_hyperparameters(
+        &data,
+        KernelKind::Matern52,
+        InputScaling::Identity,
+        &h,
+    )
+    .unwrap();
     let p = gp.predict(&[vec![-1.0], vec![1.0]]).unwrap();
     assert!(p[0].variance > 10.0 * p[1].variance, "{p:?}");
 }
@@ -104,7 +113,12 @@ fn fitting_recovers_the_function_and_the_noise_level_on_synthetic_data() {
     let gp = GaussianProcess::fit(&data, &GpConfig::default()).unwrap();
     let test = synthetic::dataset(200, 16, synthetic::TEST_SEED, 0.0);
     let pred = gp.predict(&test.x).unwrap();
-    let mse = pred.iter().zip(&test.y).map(|(p, y)| (p.mean - y).powi(2)).sum::<f64>() / 200.0;
+    let mse = pred
+        .iter()
+        .zip(&test.y)
+        .map(|(p, y)| (p.mean - y).powi(2))
+        .sum::<f64>()
+        / 200.0;
     let sd = {
         let m = test.y.iter().sum::<f64>() / 200.0;
         (test.y.iter().map(|y| (y - m).powi(2)).sum::<f64>() / 200.0).sqrt()
@@ -120,7 +134,12 @@ fn fitting_recovers_the_function_and_the_noise_level_on_synthetic_data() {
 #[test]
 fn a_warm_start_never_ends_worse_than_the_start_itself() {
     let train = synthetic::dataset(30, 8, 4, 0.05);
-    let data: Vec<Observation> = train.x.iter().zip(&train.y).map(|(x, y)| obs(x.clone(), *y, 0.0)).collect();
+    let data: Vec<Observation> = train
+        .x
+        .iter()
+        .zip(&train.y)
+        .map(|(x, y)| obs(x.clone(), *y, 0.0))
+        .collect();
     let config = GpConfig::default();
     let cold = GaussianProcess::fit(&data, &config).unwrap();
     let warm = GaussianProcess::fit_warm(&data, &config, Some(cold.hyperparameters())).unwrap();
@@ -130,7 +149,12 @@ fn a_warm_start_never_ends_worse_than_the_start_itself() {
 #[test]
 fn fitting_is_deterministic_for_a_seed() {
     let train = synthetic::dataset(25, 8, 9, 0.05);
-    let data: Vec<Observation> = train.x.iter().zip(&train.y).map(|(x, y)| obs(x.clone(), *y, 0.0)).collect();
+    let data: Vec<Observation> = train
+        .x
+        .iter()
+        .zip(&train.y)
+        .map(|(x, y)| obs(x.clone(), *y, 0.0))
+        .collect();
     let a = GaussianProcess::fit(&data, &GpConfig::default()).unwrap();
     let b = GaussianProcess::fit(&data, &GpConfig::default()).unwrap();
     assert_eq!(a.hyperparameters(), b.hyperparameters());
@@ -156,7 +180,9 @@ fn mismatched_dimensions_and_non_finite_values_are_rejected() {
 
 #[test]
 fn repeated_points_are_handled() {
-    let data: Vec<Observation> = (0..8).map(|i| obs(vec![0.5, 0.5], 0.1 * i as f64, 0.0)).collect();
+    let data: Vec<Observation> = (0..8)
+        .map(|i| obs(vec![0.5, 0.5], 0.1 * i as f64, 0.0))
+        .collect();
     let gp = GaussianProcess::fit(&data, &GpConfig::default()).unwrap();
     let p = gp.predict(&[vec![0.5, 0.5]]).unwrap()[0];
     assert!((p.mean - 0.35).abs() < 0.05, "{p:?}");
