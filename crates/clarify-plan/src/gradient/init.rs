@@ -15,6 +15,11 @@ use rand::seq::SliceRandom;
 
 use crate::kinematics::{DOF, PandaKinematics, Q_MAX, Q_MIN};
 
+/// Height above a goal the hand passes through on the way in and out (m).
+const HOVER: f64 = 0.12;
+/// Time between the hover point and the goal (s).
+const HOVER_TIME: f64 = 0.25;
+
 /// One goal to visit: when the formula wants it (absolute seconds, an estimate for nested
 /// windows) and how long it wants the hand held there.
 #[derive(Debug, Clone, PartialEq)]
@@ -196,20 +201,24 @@ pub(crate) fn waypoint_parameters(
         let Some(object) = scene.object(&visit.id) else {
             continue;
         };
-        q = hand_down_ik(kin, centroid(&object.geometry), q);
+        let goal = centroid(&object.geometry);
+        let hover = [goal[0], goal[1], goal[2] + HOVER];
+        let q_hover = hand_down_ik(kin, hover, q);
+        q = hand_down_ik(kin, goal, q_hover);
         let even = (k + 1) as f64 * horizon / (order.len() + 1) as f64;
         let hi = visit.hi.min(horizon - visit.dwell);
         let arrive = even
             .clamp(visit.lo.min(hi), hi)
-            .max(free_from + 2.0 * dt)
+            .max(free_from + HOVER_TIME + dt)
             .min(horizon);
         let leave = (arrive + visit.dwell).min(horizon);
-        let (t0, t1) = ((arrive / dt).round() as usize, (leave / dt).round() as usize);
-        waypoints.push((t0.max(1), q));
-        if t1 > t0 {
-            waypoints.push((t1, q));
-        }
-        free_from = leave;
+        let step = |t: f64| (t / dt).round().max(0.0) as usize;
+        push_after(&mut waypoints, step(arrive - HOVER_TIME), q_hover);
+        push_after(&mut waypoints, step(arrive), q);
+        push_after(&mut waypoints, step(leave), q);
+        push_after(&mut waypoints, step(leave + HOVER_TIME), q_hover);
+        q = q_hover;
+        free_from = leave + HOVER_TIME;
     }
     let mut w = vec![0.0; steps * DOF];
     let mut current = q0;
@@ -222,6 +231,13 @@ pub(crate) fn waypoint_parameters(
         }
     }
     w
+}
+
+/// Appends a waypoint strictly after the last one (and within the horizon's samples, which the
+/// interpolation holds beyond).
+fn push_after(waypoints: &mut Vec<(usize, [f64; DOF])>, t: usize, q: [f64; DOF]) {
+    let last = waypoints.last().map_or(0, |w| w.0);
+    waypoints.push((t.max(last + 1), q));
 }
 
 /// The piecewise-linear joint path through timed waypoints at sample `t`, held after the last.

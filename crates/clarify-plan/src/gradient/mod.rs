@@ -57,10 +57,10 @@ impl Default for GradientConfig {
     fn default() -> Self {
         GradientConfig {
             tau: 200.0,
-            learning_rate: 0.05,
+            learning_rate: 0.03,
             iterations: 300,
             starts: 8,
-            velocity_fraction: 0.5,
+            velocity_fraction: 0.8,
             target_extra: 0.02,
             weights: Weights::default(),
         }

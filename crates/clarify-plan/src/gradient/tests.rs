@@ -245,3 +245,42 @@ fn env_config() -> GradientConfig {
     c
 }
 
+
+#[test]
+#[ignore]
+fn debug_failures() {
+    use clarify_logic::templates::Family;
+    for (fam, seed) in [(Family::Partial, 3u64), (Family::Partial, 10)] {
+        let (scene, spec) = generated_task(fam, seed);
+        let Spec::Stl(f) = &spec else { panic!() };
+        println!("{fam:?} {seed}: {f:?}");
+        for p in f.props() {
+            let o = scene.object(&p.args[0]).unwrap();
+            println!("   {} {:?}", p.key(), o.geometry);
+        }
+        let planner = GradientPlanner::default();
+        let obj = planner.objective(&scene, f, 0.01).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let mut w = initial_parameters(0, &scene, f, &obj, &mut rng);
+        let e0 = obj.evaluate(&w);
+        let mut adam = Adam::new(w.len(), 0.05);
+        for _ in 0..300 {
+            let e = obj.evaluate(&w);
+            adam.step(&mut w, &e.gradient);
+        }
+        let e = obj.evaluate(&w);
+        println!("  init exact {:.4} adm {} -> exact {:.4} adm {} loss {:.4}", e0.exact, e0.admissible, e.exact, e.admissible, e.loss);
+        let traj = Trajectory::Metric(trajectory(&obj, &w));
+        if let Trajectory::Metric(m) = &traj {
+            for id in f.props() {
+                let col: Vec<String> = m.positions.iter().map(|p| format!("{:.3}", scene.proposition_robustness(&id, *p).unwrap())).collect();
+                println!("  {}: {}", id.key(), col.join(" "));
+            }
+        }
+        if let Formula::And(parts) = f {
+            for p in parts {
+                println!("  {:.4}  {p:?}", verify(&scene, &Spec::Stl(p.clone()), &traj).unwrap());
+            }
+        }
+    }
+}

@@ -10,7 +10,10 @@ use clarify_logic::Spec;
 use clarify_scene::Scene;
 use serde::{Deserialize, Serialize};
 
+mod auto;
 mod check;
+
+pub use auto::{AutoPlanner, PlannerKind};
 
 /// Knobs shared by every planner; each back end documents which ones it reads.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
