@@ -12,6 +12,7 @@
 //!   until       linear-time robustness of bounded and unbounded until
 //!   robustness  exact quantitative semantics
 //!   boolean     Boolean semantics
+//!   smooth      smooth robustness and its exact gradient, for planners
 //! ```
 //!
 //! ```
@@ -29,6 +30,7 @@ mod options;
 mod parser;
 mod printer;
 mod robustness;
+pub mod smooth;
 mod trace;
 mod until;
 mod window;
