@@ -169,6 +169,9 @@ fn bare_number(t: &[String], dt: f64) -> Option<(Option<f64>, Option<f64>)> {
 
 /// What an answer teaches about the question it answers; empty when it cannot be read.
 pub fn interpret(vocab: &Vocabulary, contrast: &Contrast, facts: &Facts) -> Vec<Constraint> {
+    if contrast.question.attribute == "open" {
+        return open_constraints(facts);
+    }
     if let Some(goal) = &contrast.goal {
         if contrast.question.attribute == "time_window" {
             if let Some((lo, hi)) = facts.window {
@@ -218,6 +221,53 @@ pub fn interpret(vocab: &Vocabulary, contrast: &Contrast, facts: &Facts) -> Vec<
         Some(false) if !contrast.no.is_empty() => contrast.no.clone(),
         _ => Vec::new(),
     }
+}
+
+/// Everything a free-form answer states: named goals (with their times), avoidances and
+/// orderings.
+pub fn open_constraints(facts: &Facts) -> Vec<Constraint> {
+    let a = &facts.analysis;
+    let mut out = Vec::new();
+    let top = |i: usize| a.mentions.get(i).and_then(|m| m.matches.first()).map(|x| x.id.clone());
+    for m in &a.mentions {
+        let Some(best) = m.matches.first() else {
+            continue;
+        };
+        match m.role {
+            Role::Avoid => {
+                let plural = m.words.iter().any(|w| w.ends_with('s') && w.len() > 3);
+                let ids: Vec<&str> = if plural {
+                    m.matches.iter().map(|x| x.id.as_str()).collect()
+                } else {
+                    vec![best.id.as_str()]
+                };
+                for id in ids {
+                    out.push(Constraint::Avoid { id: id.to_string(), wanted: true });
+                }
+            }
+            Role::Goal => {
+                out.push(Constraint::Goal { id: best.id.clone(), wanted: true });
+                if let Some(w) = m.window {
+                    out.push(Constraint::Window { goal: best.id.clone(), window: w });
+                }
+                if let Some(d) = m.stay {
+                    out.push(Constraint::Stay { goal: best.id.clone(), stay: Some(d) });
+                }
+                if a.repeat {
+                    out.push(Constraint::Repeat { goal: best.id.clone(), wanted: true });
+                }
+            }
+        }
+    }
+    for &(e, l) in a.before.iter().chain(a.precedences.iter()) {
+        if let (Some(first), Some(then)) = (top(e), top(l)) {
+            out.push(Constraint::Before { first, then });
+        }
+    }
+    if facts.one {
+        out.push(Constraint::Choice { alternatives: true });
+    }
+    out
 }
 
 /// Reads referents the answer names against the question's options.

@@ -109,10 +109,9 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
         }
         if is_punct(&t[i]) {
             flush(vocab, &mut a, &mut s);
+            // a comma continues a list ("avoid A, B, and C"); other marks end the sentence
             if t[i] != "," {
                 end_sentence(&mut s, a.mentions.len());
-            } else {
-                s.negate = s.negate && s.negated_since.is_none();
             }
             i += 1;
             continue;

@@ -34,3 +34,4 @@ pub mod offline;
 pub use error::LangError;
 pub use offline::{OfflineConfig, OfflineLanguage};
 pub mod users;
+pub mod baselines;

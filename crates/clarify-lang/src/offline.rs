@@ -91,6 +91,11 @@ impl OfflineLanguage {
         taught
     }
 
+    /// Remembers a contrast built elsewhere (an open question), so its answer can be read.
+    pub fn remember(&mut self, contrast: Contrast) {
+        self.asked.push(contrast);
+    }
+
     /// Builds (and remembers) the question for a contrast of two formulas.
     pub fn contrast(&mut self, best: &Spec, challenger: &Spec, round: usize) -> Contrast {
         let (a, b) = (Aspects::of(best, &self.vocab), Aspects::of(challenger, &self.vocab));

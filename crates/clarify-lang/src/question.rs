@@ -291,6 +291,19 @@ fn object_question(
     }
 }
 
+/// An open question (the LM baselines' free-form clarification when no slot is uncertain):
+/// whatever the answer says is read as constraints directly.
+pub fn open_question(rng: &mut impl Rng) -> Contrast {
+    let t = pick(rng, &[
+        "Is there anything else I should know, like timing, order, or things to stay away from?",
+        "Did I miss anything? For example a deadline, an order, or something to avoid?",
+        "Anything else about how I should do this?",
+    ]);
+    let mut c = Contrast::new(Difference::Same, t.to_string());
+    c.question.attribute = "open".into();
+    c
+}
+
 /// A one-line description of a task: "reach the blue cube within 2 seconds, then …".
 pub fn summary(vocab: &Vocabulary, a: &Aspects) -> String {
     let goals: Vec<String> = a.goal_ids();

@@ -45,6 +45,7 @@ pub struct RuleUser<P> {
     rng: ChaCha8Rng,
     noise: f64,
     judge: Judge<P>,
+    volunteered: usize,
 }
 
 impl<P> RuleUser<P> {
@@ -65,6 +66,7 @@ impl<P> RuleUser<P> {
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             noise: config.noise.clamp(0.0, 1.0),
             judge,
+            volunteered: 0,
         }
     }
 
@@ -85,6 +87,7 @@ impl<P> RuleUser<P> {
             "stay" => self.stay(&mentioned, noisy),
             "choice" => self.choice(noisy),
             "repeat" => self.repeat(&mentioned, noisy),
+            "open" => self.volunteer(),
             _ => self.pick(&["Yes.", "Yes, that's right.", "Sounds good."]),
         };
         self.decorate(core)
@@ -244,6 +247,43 @@ impl<P> RuleUser<P> {
         } else {
             self.pick(&["I need all of them.", "All of them, please.", "Every one of them."])
         }
+    }
+
+    /// One aspect of φ* for an open question, a different one each time (low initiative).
+    fn volunteer(&mut self) -> String {
+        let mut facts: Vec<String> = Vec::new();
+        for z in &self.truth.avoid {
+            facts.push(format!("Stay away from {}.", describe(&self.vocab, z, &[])));
+        }
+        for (g, a) in &self.truth.goals {
+            let w = window_words(a.window, self.vocab.horizon);
+            if w != "at any time" {
+                facts.push(format!("Go to {} {w}.", describe(&self.vocab, g, &[])));
+            }
+            if let Some(d) = a.stay {
+                facts.push(format!("At {}, stay there for {}.", describe(&self.vocab, g, &[]), seconds(d)));
+            }
+        }
+        for (x, y) in &self.truth.before {
+            let pair = [x.clone(), y.clone()];
+            facts.push(format!(
+                "Go to {} before {}.",
+                describe(&self.vocab, x, &pair),
+                describe(&self.vocab, y, &pair)
+            ));
+        }
+        if self.truth.choice {
+            facts.push("Just one of them is enough.".into());
+        }
+        for g in &self.truth.repeat {
+            facts.push(format!("Keep visiting {} forever.", describe(&self.vocab, g, &[])));
+        }
+        for g in self.truth.goal_ids() {
+            facts.push(format!("I want you to go to {}.", describe(&self.vocab, &g, &[])));
+        }
+        let k = self.volunteered;
+        self.volunteered += 1;
+        facts.get(k % facts.len().max(1)).cloned().unwrap_or_else(|| "No, that's all.".into())
     }
 
     fn repeat(&mut self, mentioned: &[String], noisy: bool) -> String {

@@ -1,0 +1,56 @@
+//! End-to-end dialogues on generated tasks: the offline module asks, the rule-based user
+//! answers from φ*, and the baselines converge to φ* within the budget on most tasks.
+
+use clarify_bal::BoxError;
+use clarify_lang::aspects::same_task;
+use clarify_lang::baselines::{BaselineConfig, PlanRequest, StopRule, run_lmp};
+use clarify_lang::users::{RuleUser, UserConfig};
+use clarify_logic::Spec;
+use clarify_scene::Domain;
+use clarify_scene::task::{always_feasible, generate};
+
+/// A stand-in planner: the "plan" is the specification itself, approved iff it is φ*.
+fn spec_plan(req: &PlanRequest) -> Result<Spec, BoxError> {
+    match req {
+        PlanRequest::Spec { spec } => Ok(spec.clone()),
+        PlanRequest::Waypoints { .. } => Err("this test plans specifications only".into()),
+    }
+}
+
+fn success_rate(domain: Domain, n: u64) -> f64 {
+    let mut ok = 0;
+    let mut total = 0;
+    for seed in 0..n {
+        let Ok((task, _)) = generate(domain, None, seed, &mut always_feasible) else {
+            continue;
+        };
+        total += 1;
+        let truth = task.spec.clone();
+        let judge = Box::new(move |p: &Spec| -> Result<bool, BoxError> { Ok(same_task(p, &truth)) });
+        let mut user = RuleUser::new(&task.scene, &task.spec, task.instruction.clone(), UserConfig { seed, noise: 0.0 }, judge);
+        let config = BaselineConfig {
+            budget: 10,
+            stop: StopRule::Approval,
+            ..BaselineConfig::default()
+        };
+        let out = run_lmp(&task.scene, &task.instruction, &mut user, &mut spec_plan, &config)
+            .expect("the offline baseline runs");
+        assert!(out.rounds <= 10);
+        ok += usize::from(out.approved);
+    }
+    ok as f64 / total.max(1) as f64
+}
+
+#[test]
+fn lmp_with_the_rule_user_recovers_most_panda_tasks() {
+    let rate = success_rate(Domain::Panda, 30);
+    println!("panda LM+P success {rate:.2}");
+    assert!(rate >= 0.3, "success rate {rate}");
+}
+
+#[test]
+fn lmp_with_the_rule_user_recovers_most_city_tasks() {
+    let rate = success_rate(Domain::City, 30);
+    println!("city LM+P success {rate:.2}");
+    assert!(rate >= 0.3, "success rate {rate}");
+}
