@@ -438,3 +438,89 @@ fn no_candidates_is_an_error_that_names_the_instruction() {
     .unwrap();
     assert!(err.to_string().contains("fly to the moon"));
 }
+
+#[test]
+fn a_plan_that_fails_skips_approval_and_the_loop_goes_on() {
+    let (universe, initial, truth) = world();
+    let first_best = canonical_formula(&initial[0].spec);
+    let codec = FakeCodec::new(universe.clone());
+    let mut user = FakeUser::new(universe, &truth);
+    let mut planner = FakePlanner {
+        fails_on: Some(first_best.clone()),
+        ..FakePlanner::default()
+    };
+    let buf = SharedBuf::default();
+    let r = run_episode(
+        &mut FakeLanguage::new(initial, vec![]),
+        &mut user,
+        &codec,
+        &mut planner,
+        "go",
+        &config(StopMode::Approval),
+        Some(Journal::to_writer(buf.clone())),
+    )
+    .unwrap();
+    let journal = parse_journal(&buf.text(), "test").unwrap();
+    let failed: Vec<_> = journal
+        .rounds
+        .iter()
+        .filter(|r| r.best.formula == first_best)
+        .collect();
+    assert!(!failed.is_empty());
+    for round in failed {
+        assert!(round.plan_error.is_some() && round.approved.is_none());
+    }
+    assert!(r.rounds >= 1);
+}
+
+#[test]
+fn every_round_of_the_journal_records_what_the_issue_asks_for() {
+    let (universe, initial, truth) = world();
+    let codec = FakeCodec::new(universe.clone());
+    let buf = SharedBuf::default();
+    run_episode(
+        &mut FakeLanguage::new(initial, vec![]),
+        &mut FakeUser::new(universe, &truth),
+        &codec,
+        &mut FakePlanner::default(),
+        "go",
+        &config(StopMode::Approval),
+        Some(Journal::to_writer(buf.clone())),
+    )
+    .unwrap();
+    let text = buf.text();
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines[0]["kind"], "header");
+    assert_eq!(lines.last().unwrap()["kind"], "end");
+    let asked = &lines[1];
+    assert_eq!(asked["kind"], "round");
+    for key in [
+        "candidates",
+        "gp",
+        "best",
+        "entropy",
+        "plan",
+        "approved",
+        "query",
+        "question",
+        "answer",
+        "observations",
+        "timings",
+    ] {
+        assert!(!asked[key].is_null(), "round record lacks {key}: {asked}");
+    }
+    assert!(
+        asked["gp"]["hyperparameters"]["lengthscales"]
+            .as_array()
+            .unwrap()
+            .len()
+            == 16
+    );
+    assert!(asked["query"]["pool_size"].as_u64().unwrap() > 4);
+    assert!(asked["query"]["alpha"].as_f64().is_some());
+    assert_eq!(asked["observations"].as_array().unwrap().len(), 2);
+    assert!(asked["candidates"][0]["prior"].as_f64().is_some());
+}
