@@ -8,6 +8,8 @@
 //!   panda     the seeded tabletop generator (TeLoGraF rules, 14 objects)
 //!   city      OpenStreetMap landmark maps → transition systems
 //!   sites     the hand-authored Go2 sites (school, factory) from data/sites/
+//!   draw      SVG drawings: tabletop top view, city graph, floor plans
+//!   task      benchmark tasks: φ* per family, ambiguous instruction, hidden facts
 //!   load      built-in names and files: `load("panda:7")`, `load("scene.json")`
 //! ```
 //!
@@ -28,6 +30,7 @@
 //! * **Vocabulary.** [`Scene::propositions`] lists the grounded propositions in a fixed order.
 
 pub mod city;
+pub mod draw;
 pub mod error;
 pub mod geometry;
 pub mod ids;
