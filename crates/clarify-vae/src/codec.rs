@@ -8,6 +8,7 @@ use clarify_logic::grammar::{Grammar, GrammarError, Rule, Vocabulary};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 
+use crate::corpus::VaeDomain;
 use crate::decoder::{Choice, decode_masked};
 use crate::encoder::{Batch, encoder_forward};
 use crate::model::{ModelConfig, Tables, Weights};
@@ -78,6 +79,21 @@ impl Vae {
             tables,
             weights,
         }
+    }
+
+    /// The shipped model of a fragment, embedded in the binary (trained by `clarify vae train`;
+    /// `models/README.md` has the exact commands).
+    pub fn builtin(domain: VaeDomain) -> Result<Self, VaeError> {
+        let bytes: &[u8] = match domain {
+            VaeDomain::Panda => include_bytes!("../../../models/panda.safetensors"),
+            VaeDomain::Sites => include_bytes!("../../../models/sites.safetensors"),
+            VaeDomain::City => include_bytes!("../../../models/city.safetensors"),
+        };
+        Vae::from_bytes(
+            bytes,
+            domain.grammar(),
+            &format!("built-in {} model", domain.name()),
+        )
     }
 
     /// The model's layer sizes.

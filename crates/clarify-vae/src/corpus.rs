@@ -100,7 +100,7 @@ pub fn random_vocabulary(
     let slots = grammar.spec().slots;
     let mut names: Vec<String> = (0..slots)
         .map(|k| match grammar.logic() {
-            Logic::Stl => format!("filler({k})"),
+            Logic::Stl => format!("filler(f{k})"),
             Logic::Ltl => format!("filler_{k}"),
         })
         .collect();

@@ -363,3 +363,35 @@ pub fn decode_masked<R: Rng>(
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ModelConfig;
+    use clarify_logic::grammar::{Logic, Rule, Vocabulary};
+    use rand::SeedableRng;
+
+    #[test]
+    fn every_decoded_point_is_a_complete_derivation_within_the_length_and_slot_limits() {
+        for grammar in [Grammar::stl_panda(), Grammar::ltl_city()] {
+            let config = ModelConfig::tiny(12);
+            let w = Weights::init(&config, grammar.len(), 4);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+            let z: Vec<f32> = (0..40 * config.latent)
+                .map(|_| rng.gen_range(-3.0..3.0))
+                .collect();
+            let vocab = Vocabulary::synthetic(grammar.logic(), 5);
+            let greedy =
+                decode_masked::<rand_chacha::ChaCha8Rng>(&w, &grammar, &z, 12, 5, Choice::Argmax);
+            let sampled = decode_masked(&w, &grammar, &z, 12, 5, Choice::Gumbel(&mut rng));
+            for tokens in greedy.iter().chain(&sampled) {
+                assert!(tokens.len() <= 12);
+                assert!(grammar.decode(tokens, &vocab).is_ok(), "{tokens:?}");
+                for &t in tokens {
+                    assert!(!matches!(grammar.productions()[t].rule, Rule::Slot(k) if k >= 5));
+                }
+            }
+            assert_eq!(grammar.logic() == Logic::Stl, grammar.spec().steps > 0);
+        }
+    }
+}

@@ -16,11 +16,14 @@ pub mod codec;
 pub mod corpus;
 pub mod decoder;
 pub mod encoder;
+pub mod eval;
 pub mod gru;
 pub mod linalg;
 pub mod lstm;
 pub mod model;
 pub mod objective;
+pub mod pipeline;
+pub mod plot;
 pub mod train;
 
 pub use codec::{SceneCodec, Vae, VaeError};

@@ -37,6 +37,8 @@ pub struct TrainOptions {
     pub seed: u64,
     /// Draw a progress bar on stderr.
     pub progress: bool,
+    /// Stop after this many seconds of wall time (the best checkpoint so far is kept).
+    pub max_seconds: Option<f64>,
 }
 
 impl Default for TrainOptions {
@@ -53,6 +55,7 @@ impl Default for TrainOptions {
             threads: 2,
             seed: 1,
             progress: false,
+            max_seconds: None,
         }
     }
 }
@@ -158,6 +161,18 @@ pub fn train(
     heldout: &[Vec<usize>],
     opts: &TrainOptions,
 ) -> TrainReport {
+    train_with(vae, train, heldout, opts, &mut |_, _| {})
+}
+
+/// [`train`], calling `on_best(model, curve)` whenever a new best checkpoint is found (so a
+/// long run can be saved as it goes).
+pub fn train_with(
+    vae: &mut Vae,
+    train: &[Vec<usize>],
+    heldout: &[Vec<usize>],
+    opts: &TrainOptions,
+    on_best: &mut dyn FnMut(&Vae, &[CurvePoint]),
+) -> TrainReport {
     let start = Instant::now();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(opts.seed);
     let lens: Vec<usize> = train.iter().map(Vec::len).collect();
@@ -169,7 +184,12 @@ pub fn train(
     let (mut acc_loss, mut acc_recon, mut acc_kl, mut acc_n) = (0.0, 0.0, 0.0, 0usize);
     let mut best = (0usize, -1.0_f64, 0.0_f64, vae.weights.clone());
     let warm = (opts.warmup * opts.steps as f32).max(1.0);
+    let mut done = 0;
     for step in 1..=opts.steps {
+        done = step;
+        let out_of_time = opts
+            .max_seconds
+            .is_some_and(|m| start.elapsed().as_secs_f64() > m);
         if queue.is_empty() {
             queue = bucketed_batches(
                 train.len(),
@@ -198,7 +218,7 @@ pub fn train(
             stats.loss, stats.recon, stats.kl, stats.token_accuracy
         ));
         bar.inc(1);
-        let evaluate = step % opts.eval_every.max(1) == 0 || step == opts.steps;
+        let evaluate = step % opts.eval_every.max(1) == 0 || step == opts.steps || out_of_time;
         if evaluate || step % 50 == 0 {
             let mut point = CurvePoint {
                 step,
@@ -214,16 +234,32 @@ pub fn train(
                 let r = reconstruction(vae, eval_set);
                 point.heldout_token_exact = Some(r.token_exact);
                 point.heldout_formula_exact = Some(r.formula_exact);
-                bar.println(format!(
-                    "step {step}: held-out token-exact {:.4}, formula-exact {:.4}, recon {:.2}, kl {:.1}",
-                    r.token_exact, r.formula_exact, point.recon, point.kl
-                ));
-                // Only checkpoints after the warm-up count: before it the KL term is not active.
-                if (step as f32 >= warm && r.token_exact > best.1) || best.1 < 0.0 {
-                    best = (step, r.token_exact, r.formula_exact, vae.weights.clone());
+                let line = format!(
+                    "step {step}: held-out token-exact {:.4}, formula-exact {:.4}, recon {:.2}, kl {:.1}, {:.0} s",
+                    r.token_exact,
+                    r.formula_exact,
+                    point.recon,
+                    point.kl,
+                    start.elapsed().as_secs_f64()
+                );
+                // A hidden bar (stderr not a terminal, e.g. under nohup) swallows println.
+                if opts.progress && bar.is_hidden() {
+                    eprintln!("{line}");
+                } else {
+                    bar.println(line);
                 }
+                let improved = (step as f32 >= warm && r.token_exact > best.1) || best.1 < 0.0;
+                curve.push(point);
+                if improved {
+                    best = (step, r.token_exact, r.formula_exact, vae.weights.clone());
+                    on_best(vae, &curve);
+                }
+            } else {
+                curve.push(point);
             }
-            curve.push(point);
+        }
+        if out_of_time {
+            break;
         }
     }
     bar.finish_and_clear();
@@ -235,7 +271,7 @@ pub fn train(
         best_token_exact: best.1.max(0.0),
         best_formula_exact: best.2,
         wall_s,
-        step_s: wall_s / opts.steps.max(1) as f64,
+        step_s: wall_s / done.max(1) as f64,
     }
 }
 

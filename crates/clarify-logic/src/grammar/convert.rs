@@ -377,7 +377,7 @@ mod tests {
     }
 
     fn slot(k: usize) -> Formula {
-        Formula::prop("slot", &k.to_string())
+        Formula::prop("slot", &format!("s{k}"))
     }
 
     #[test]
@@ -454,7 +454,33 @@ mod tests {
         out
     }
 
+    fn vocabulary_of(logic: Logic, keys: Vec<String>) -> Vocabulary {
+        Vocabulary::new(logic, &keys).unwrap()
+    }
+
     proptest! {
+        #[test]
+        fn template_formulas_of_every_family_round_trip(seed in 0u64..u64::MAX, family in 0usize..4) {
+            use crate::templates::{Family, TemplateConfig, sample_ltl, sample_stl};
+            use rand::SeedableRng;
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let family = Family::ALL[family];
+            for (grammar, config) in [
+                (Grammar::stl_panda(), TemplateConfig::panda()),
+                (Grammar::stl_sites(), TemplateConfig::planar(64, 1.0)),
+            ] {
+                let f = sample_stl(family, &config, &mut rng).unwrap();
+                let v = vocabulary_of(Logic::Stl, f.props().iter().map(|p| p.key()).collect());
+                let tokens = grammar.encode_stl(&f, &v).unwrap();
+                prop_assert_eq!(grammar.decode(&tokens, &v).unwrap(), Spec::Stl(f));
+            }
+            let g = Grammar::ltl_city();
+            let f = sample_ltl(family, &TemplateConfig::city(), &mut rng).unwrap();
+            let v = vocabulary_of(Logic::Ltl, f.props());
+            let tokens = g.encode_ltl(&f, &v).unwrap();
+            prop_assert_eq!(g.decode(&tokens, &v).unwrap(), Spec::Ltl(f));
+        }
+
         #[test]
         fn random_stl_derivations_round_trip(choices in proptest::collection::vec(0usize..1000, 1..60)) {
             let g = Grammar::stl_panda();

@@ -52,12 +52,12 @@ impl Vocabulary {
         })
     }
 
-    /// A scene-free vocabulary of `n` abstract slots: STL `slot(k)`, LTL `slot_k`; template
+    /// A scene-free vocabulary of `n` abstract slots: STL `slot(sK)`, LTL `slot_K`; template
     /// formulas over slots and training data use it.
     pub fn synthetic(logic: Logic, n: usize) -> Self {
         let names: Vec<String> = (0..n)
             .map(|k| match logic {
-                Logic::Stl => format!("slot({k})"),
+                Logic::Stl => format!("slot(s{k})"),
                 Logic::Ltl => format!("slot_{k}"),
             })
             .collect();

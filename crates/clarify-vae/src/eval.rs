@@ -1,0 +1,257 @@
+//! Evaluation of a trained model: validity of decoded prior samples, held-out reconstruction,
+//! and how well latent distance tracks formula similarity (tree-edit distance).
+
+use clarify_logic::Spec;
+use clarify_logic::grammar::{Grammar, Vocabulary};
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+use crate::codec::Vae;
+use crate::train::reconstruction;
+
+/// What `clarify vae eval` reports.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalReport {
+    /// Prior samples decoded and held-out formulas reconstructed.
+    pub n: usize,
+    /// Share of decoded prior samples that build, print and parse back to themselves.
+    pub validity: f64,
+    /// Held-out token-exact reconstruction (mean per-position agreement).
+    pub token_exact: f64,
+    /// Held-out share of formulas reconstructed exactly.
+    pub formula_exact: f64,
+    /// Spearman correlation of latent distance ‖μ_a − μ_b‖ with tree-edit distance over pairs.
+    pub ted_spearman: f64,
+    /// Pairs used for the correlation.
+    pub pairs: usize,
+}
+
+/// Whether a specification survives printing and parsing unchanged (the "parses" test).
+pub fn reparses(spec: &Spec) -> bool {
+    match spec {
+        Spec::Stl(f) => clarify_logic::stl::parse(&f.to_string()).is_ok_and(|g| &g == f),
+        Spec::Ltl(f) => clarify_logic::ltl::parse(&f.to_string()).is_ok_and(|g| &g == f),
+    }
+}
+
+/// Evaluates `vae` on `heldout` derivations and `n` prior samples, seeded.
+pub fn evaluate(vae: &Vae, heldout: &[Vec<usize>], n: usize, seed: u64) -> EvalReport {
+    let grammar = vae.grammar();
+    let vocab = Vocabulary::synthetic(grammar.logic(), grammar.spec().slots);
+    let points = vae.prior_points(n, seed);
+    let decoded = vae.decode_tokens(&points, vocab.len()).unwrap_or_default();
+    let valid = decoded
+        .iter()
+        .filter(|t| grammar.decode(t, &vocab).is_ok_and(|s| reparses(&s)))
+        .count();
+    let held = &heldout[..heldout.len().min(n)];
+    let rec = reconstruction(vae, held);
+    let (ted_spearman, pairs) = latent_ted_correlation(vae, held, 2000, seed);
+    EvalReport {
+        n,
+        validity: valid as f64 / n.max(1) as f64,
+        token_exact: rec.token_exact,
+        formula_exact: rec.formula_exact,
+        ted_spearman,
+        pairs,
+    }
+}
+
+/// Spearman correlation between latent and tree-edit distances over random pairs.
+pub fn latent_ted_correlation(
+    vae: &Vae,
+    seqs: &[Vec<usize>],
+    pairs: usize,
+    seed: u64,
+) -> (f64, usize) {
+    if seqs.len() < 2 {
+        return (0.0, 0);
+    }
+    let mu = vae.encode_tokens(seqs);
+    let trees: Vec<PostOrder> = seqs
+        .iter()
+        .map(|s| PostOrder::new(vae.grammar(), s))
+        .collect();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7ed);
+    let (mut lat, mut ted) = (Vec::with_capacity(pairs), Vec::with_capacity(pairs));
+    for _ in 0..pairs {
+        let a = rng.gen_range(0..seqs.len());
+        let b = rng.gen_range(0..seqs.len());
+        if a == b {
+            continue;
+        }
+        let d: f64 = mu[a]
+            .iter()
+            .zip(&mu[b])
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f64>()
+            .sqrt();
+        lat.push(d);
+        ted.push(tree_edit_distance(&trees[a], &trees[b]) as f64);
+    }
+    (spearman(&lat, &ted), lat.len())
+}
+
+fn ranks(x: &[f64]) -> Vec<f64> {
+    let mut idx: Vec<usize> = (0..x.len()).collect();
+    idx.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+    let mut r = vec![0.0; x.len()];
+    let mut i = 0;
+    while i < idx.len() {
+        let mut j = i;
+        while j + 1 < idx.len() && x[idx[j + 1]] == x[idx[i]] {
+            j += 1;
+        }
+        let avg = (i + j) as f64 / 2.0;
+        for &k in &idx[i..=j] {
+            r[k] = avg;
+        }
+        i = j + 1;
+    }
+    r
+}
+
+/// Spearman rank correlation (Pearson on average ranks); 0 when either side is constant.
+pub fn spearman(x: &[f64], y: &[f64]) -> f64 {
+    let (rx, ry) = (ranks(x), ranks(y));
+    let n = rx.len() as f64;
+    if n < 2.0 {
+        return 0.0;
+    }
+    let (mx, my) = (rx.iter().sum::<f64>() / n, ry.iter().sum::<f64>() / n);
+    let cov: f64 = rx.iter().zip(&ry).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let vx: f64 = rx.iter().map(|a| (a - mx) * (a - mx)).sum();
+    let vy: f64 = ry.iter().map(|b| (b - my) * (b - my)).sum();
+    if vx == 0.0 || vy == 0.0 {
+        0.0
+    } else {
+        cov / (vx * vy).sqrt()
+    }
+}
+
+/// A derivation tree in post-order: labels and leftmost-leaf descendants (Zhang–Shasha).
+pub struct PostOrder {
+    labels: Vec<usize>,
+    lmd: Vec<usize>,
+    keyroots: Vec<usize>,
+}
+
+impl PostOrder {
+    /// The derivation tree of a token sequence (one node per production, children per RHS).
+    pub fn new(grammar: &Grammar, tokens: &[usize]) -> Self {
+        let mut labels = Vec::with_capacity(tokens.len());
+        let mut lmd = Vec::with_capacity(tokens.len());
+        let mut at = 0;
+        walk(grammar, tokens, &mut at, &mut labels, &mut lmd);
+        let mut keyroots: Vec<usize> = (0..labels.len())
+            .filter(|&i| !(i + 1..labels.len()).any(|j| lmd[j] == lmd[i]))
+            .collect();
+        keyroots.sort_unstable();
+        PostOrder {
+            labels,
+            lmd,
+            keyroots,
+        }
+    }
+}
+
+/// Appends the subtree at `tokens[*at]` in post-order; returns its leftmost leaf's index.
+fn walk(
+    grammar: &Grammar,
+    tokens: &[usize],
+    at: &mut usize,
+    labels: &mut Vec<usize>,
+    lmd: &mut Vec<usize>,
+) -> usize {
+    let Some(&tok) = tokens.get(*at) else {
+        return labels.len();
+    };
+    *at += 1;
+    let arity = grammar.productions().get(tok).map_or(0, |p| p.rhs.len());
+    let mut leftmost = None;
+    for _ in 0..arity {
+        let l = walk(grammar, tokens, at, labels, lmd);
+        leftmost.get_or_insert(l);
+    }
+    let me = labels.len();
+    labels.push(tok);
+    let l = leftmost.unwrap_or(me);
+    lmd.push(l);
+    l
+}
+
+/// Unit-cost tree-edit distance (Zhang & Shasha 1989).
+pub fn tree_edit_distance(a: &PostOrder, b: &PostOrder) -> usize {
+    let (n, m) = (a.labels.len(), b.labels.len());
+    if n == 0 || m == 0 {
+        return n + m;
+    }
+    let mut td = vec![0usize; n * m];
+    for &i in &a.keyroots {
+        for &j in &b.keyroots {
+            let (li, lj) = (a.lmd[i], b.lmd[j]);
+            let (rows, cols) = (i - li + 2, j - lj + 2);
+            let mut fd = vec![0usize; rows * cols];
+            for x in 1..rows {
+                fd[x * cols] = fd[(x - 1) * cols] + 1;
+            }
+            for y in 1..cols {
+                fd[y] = fd[y - 1] + 1;
+            }
+            for i1 in li..=i {
+                for j1 in lj..=j {
+                    let (x, y) = (i1 - li + 1, j1 - lj + 1);
+                    let del = fd[(x - 1) * cols + y] + 1;
+                    let ins = fd[x * cols + y - 1] + 1;
+                    fd[x * cols + y] = if a.lmd[i1] == li && b.lmd[j1] == lj {
+                        let sub =
+                            fd[(x - 1) * cols + y - 1] + usize::from(a.labels[i1] != b.labels[j1]);
+                        let v = del.min(ins).min(sub);
+                        td[i1 * m + j1] = v;
+                        v
+                    } else {
+                        let (px, py) = (a.lmd[i1] - li, b.lmd[j1] - lj);
+                        del.min(ins).min(fd[px * cols + py] + td[i1 * m + j1])
+                    };
+                }
+            }
+        }
+    }
+    td[(n - 1) * m + m - 1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clarify_logic::grammar::Logic;
+    use clarify_logic::ltl::Ltl;
+
+    fn tree(f: &Ltl) -> PostOrder {
+        let g = Grammar::ltl_city();
+        let v = Vocabulary::synthetic(Logic::Ltl, 4);
+        PostOrder::new(&g, &g.encode_ltl(f, &v).unwrap())
+    }
+
+    #[test]
+    fn tree_edit_distance_counts_relabels_inserts_and_deletes() {
+        let a = Ltl::finally(Ltl::prop("slot_0"));
+        let b = Ltl::finally(Ltl::prop("slot_1"));
+        let c = Ltl::finally(Ltl::not(Ltl::prop("slot_0")));
+        let d = Ltl::and(
+            Ltl::finally(Ltl::prop("slot_0")),
+            Ltl::globally(Ltl::prop("slot_2")),
+        );
+        assert_eq!(tree_edit_distance(&tree(&a), &tree(&a)), 0);
+        assert_eq!(tree_edit_distance(&tree(&a), &tree(&b)), 1);
+        assert_eq!(tree_edit_distance(&tree(&a), &tree(&c)), 1);
+        assert_eq!(tree_edit_distance(&tree(&a), &tree(&d)), 3);
+        assert_eq!(tree_edit_distance(&tree(&d), &tree(&a)), 3);
+    }
+
+    #[test]
+    fn spearman_is_one_for_monotone_and_minus_one_for_reversed() {
+        let x = [1.0, 2.0, 3.0, 4.0];
+        assert!((spearman(&x, &[10.0, 20.0, 30.0, 45.0]) - 1.0).abs() < 1e-12);
+        assert!((spearman(&x, &[4.0, 3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,78 @@
+//! `clarify vae train` / `clarify vae eval` against the command-line contract (DESIGN §9).
+
+use assert_cmd::Command;
+use predicates::str::contains;
+
+fn clarify() -> Command {
+    match Command::cargo_bin("clarify") {
+        Ok(c) => c,
+        Err(e) => panic!("the clarify binary is not built: {e}"),
+    }
+}
+
+#[test]
+fn train_then_eval_a_tiny_city_model_reports_the_contract_fields() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("city.safetensors");
+    let out = clarify()
+        .args([
+            "vae", "train", "--domain", "city", "--config", "tiny", "--steps", "40",
+        ])
+        .args([
+            "--corpus",
+            "400",
+            "--heldout",
+            "50",
+            "--eval-every",
+            "20",
+            "--json",
+            "--out",
+        ])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let train: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(train["domain"], "city");
+    assert!(model.exists());
+    assert!(model.with_extension("svg").exists());
+
+    let out = clarify()
+        .args([
+            "vae", "eval", "--domain", "city", "--n", "60", "--json", "--model",
+        ])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let eval: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(eval["n"], 60);
+    assert_eq!(eval["validity"], 1.0);
+    let exact = eval["token_exact"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&exact));
+
+    // The same checkpoint against another domain's grammar is refused with a clear message.
+    clarify()
+        .args(["vae", "eval", "--domain", "panda", "--n", "5", "--model"])
+        .arg(&model)
+        .assert()
+        .code(2)
+        .stderr(contains("grammar"));
+}
+
+#[test]
+fn an_unknown_domain_is_bad_input() {
+    clarify()
+        .args(["vae", "eval", "--domain", "mars"])
+        .assert()
+        .code(2)
+        .stderr(contains("--domain"));
+}
