@@ -10,7 +10,10 @@
 //!   runner    the episode list, parallel resumable execution, merging shards
 //! ```
 
+pub mod baseline;
+pub mod episode;
 pub mod metrics;
+pub mod pipeline;
 pub mod record;
 pub mod report;
 pub mod runner;
