@@ -84,9 +84,11 @@ def botorch_rows(repeats):
             train_x = torch.tensor(x, dtype=torch.float64)
             train_y = torch.tensor(y, dtype=torch.float64).unsqueeze(-1)
             times = []
+            cpu_times = []
             model = None
             for _ in range(repeats):
                 t = time.perf_counter()
+                c = time.process_time()
                 if kernel == "Rbf":
                     # BoTorch 0.18's default: RBF, ARD, dimension-scaled LogNormal lengthscale prior.
                     covar = None
@@ -100,6 +102,7 @@ def botorch_rows(repeats):
                 mll = ExactMarginalLogLikelihood(model.likelihood, model)
                 fit_gpytorch_mll(mll)
                 times.append((time.perf_counter() - t) * 1e3)
+                cpu_times.append((time.process_time() - c) * 1e3)
             model.eval()
             t = time.perf_counter()
             with torch.no_grad():
@@ -107,11 +110,14 @@ def botorch_rows(repeats):
                 mean = post.mean.squeeze(-1)
             predict_ms = (time.perf_counter() - t) * 1e3
             rmse = float(torch.sqrt(torch.mean((mean - test_y) ** 2)))
-            noise_sd = float(model.likelihood.noise.mean().sqrt()) * float(train_y.std())
+            noise_sd = float(model.likelihood.noise.detach().mean().sqrt()) * float(train_y.std())
             times.sort()
-            rows.append({"impl": "botorch", "kernel": kernel, "n": n,
-                         "fit_ms_median": statistics.median(times), "fit_ms_min": times[0],
-                         "predict_500_ms": predict_ms, "rmse": rmse, "noise_sd": noise_sd})
+            row = {"impl": "botorch", "kernel": kernel, "n": n,
+                   "fit_ms_median": statistics.median(times), "fit_ms_min": times[0],
+                   "fit_cpu_ms_median": statistics.median(cpu_times),
+                   "predict_500_ms": predict_ms, "rmse": rmse, "noise_sd": noise_sd}
+            print(json.dumps(row), flush=True)
+            rows.append(row)
     return rows
 
 
@@ -126,10 +132,12 @@ def main():
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 3
     root = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
     x, y = dataset(3, DIM, train_seed(3), NOISE)
-    print(f"data check: y[0..3] = {y}")
+    print(f"data check: y[0..3] = {y}", flush=True)
     ours = {(r["kernel"], r["n"]): r for r in clarify_rows(repeats, root)}
     theirs = {(r["kernel"], r["n"]): r for r in botorch_rows(repeats)}
+    # Wall time counts waiting for a core on a shared machine; CPU time (all threads) does not.
     header = (f"{'kernel':9} {'n':>4} | {'botorch ms':>10} {'clarify ms':>10} {'speed-up':>8} | "
+              f"{'botorch cpu':>11} {'clarify cpu':>11} | "
               f"{'botorch rmse':>12} {'clarify rmse':>12} | {'botorch σn':>10} {'clarify σn':>10}")
     print(header)
     print("-" * len(header))
@@ -138,7 +146,9 @@ def main():
         if c is None:
             continue
         print(f"{key[0]:9} {key[1]:>4} | {b['fit_ms_median']:>10.1f} {c['fit_ms_median']:>10.2f} "
-              f"{b['fit_ms_median'] / c['fit_ms_median']:>7.0f}x | {b['rmse']:>12.4f} {c['rmse']:>12.4f} | "
+              f"{b['fit_ms_median'] / c['fit_ms_median']:>7.0f}x | "
+              f"{b['fit_cpu_ms_median']:>11.1f} {c['fit_cpu_ms_median']:>11.2f} | "
+              f"{b['rmse']:>12.4f} {c['rmse']:>12.4f} | "
               f"{b['noise_sd']:>10.4f} {c['noise_sd']:>10.4f}")
     print(json.dumps({"botorch": list(theirs.values()), "clarify": list(ours.values())}))
 

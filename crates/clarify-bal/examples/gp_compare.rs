@@ -8,6 +8,18 @@ use std::time::Instant;
 use clarify_bal::gp::{GaussianProcess, GpConfig, KernelKind, Observation};
 use clarify_bal::synthetic;
 
+/// CPU time of this process in ms, the honest measure on a loaded machine where wall time
+/// mostly counts waiting for a core.
+fn cpu_ms() -> Option<f64> {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime only writes the timespec we pass.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    (rc == 0).then(|| ts.tv_sec as f64 * 1e3 + ts.tv_nsec as f64 / 1e6)
+}
+
 fn main() {
     let repeats: usize = std::env::args()
         .nth(1)
@@ -50,8 +62,10 @@ fn main() {
                 config.optimized_starts = v;
             }
             let mut times = Vec::new();
+            let mut cpu_times = Vec::new();
             let mut gp = None;
             for _ in 0..repeats {
+                let cpu0 = cpu_ms();
                 let t = Instant::now();
                 let fitted = match GaussianProcess::fit(&obs, &config) {
                     Ok(g) => g,
@@ -61,9 +75,17 @@ fn main() {
                     }
                 };
                 times.push(t.elapsed().as_secs_f64() * 1e3);
+                if let (Some(a), Some(b)) = (cpu0, cpu_ms()) {
+                    cpu_times.push(b - a);
+                }
                 gp = Some(fitted);
             }
             times.sort_by(f64::total_cmp);
+            cpu_times.sort_by(f64::total_cmp);
+            let cpu_median = cpu_times
+                .get(cpu_times.len() / 2)
+                .copied()
+                .unwrap_or(f64::NAN);
             let Some(gp) = gp else { return };
             let t = Instant::now();
             let pred = match gp.predict(&test.x) {
@@ -82,7 +104,7 @@ fn main() {
                 / test.y.len() as f64)
                 .sqrt();
             println!(
-                "{{\"impl\": \"clarify\", \"kernel\": \"{kernel:?}\", \"n\": {n}, \"fit_ms_median\": {:.3}, \"fit_ms_min\": {:.3}, \"predict_500_ms\": {predict_ms:.3}, \"rmse\": {rmse:.4}, \"noise_sd\": {:.4}, \"evals\": {}, \"iters\": {}}}",
+                "{{\"impl\": \"clarify\", \"kernel\": \"{kernel:?}\", \"n\": {n}, \"fit_ms_median\": {:.3}, \"fit_ms_min\": {:.3}, \"fit_cpu_ms_median\": {cpu_median:.3}, \"predict_500_ms\": {predict_ms:.3}, \"rmse\": {rmse:.4}, \"noise_sd\": {:.4}, \"evals\": {}, \"iters\": {}}}",
                 times[times.len() / 2],
                 times[0],
                 gp.observation_noise(0.0).sqrt(),

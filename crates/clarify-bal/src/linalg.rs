@@ -293,7 +293,12 @@ mod tests {
 
     #[test]
     fn inverse_and_solve_agree_with_the_identity() {
-        let n = 21;
+        for n in [1, 2, 5, 20, 21] {
+            check_inverse(n);
+        }
+    }
+
+    fn check_inverse(n: usize) {
         let a = spd(n);
         let c = Cholesky::new_with_jitter(n, &a).unwrap();
         let inv = c.inverse();
