@@ -11,7 +11,10 @@
 //! ```
 
 pub mod baseline;
+pub mod bench;
+pub mod demo;
 pub mod episode;
+pub mod interactive;
 pub mod metrics;
 pub mod pipeline;
 pub mod record;
@@ -40,6 +43,9 @@ pub enum BenchError {
     /// A results folder holds something that is not a record.
     #[error("{0}: not a Clarify episode record: {1}")]
     BadRecord(String, String),
+    /// An episode could not start or go on (bad instruction, bad answer, backend failure).
+    #[error("{0}")]
+    Episode(String),
     /// A bug or an unexpected state inside the harness.
     #[error("internal error: {0}")]
     Internal(String),

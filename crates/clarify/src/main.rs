@@ -21,6 +21,10 @@ struct Cli {
 enum Command {
     /// Run one full clarification episode with the embedded defaults.
     Demo(cmd::demo::DemoArgs),
+    /// Clarify an instruction in a dialogue in this terminal.
+    Ask(cmd::ask::AskArgs),
+    /// Serve the web UI and its JSON API.
+    Serve(cmd::serve::ServeArgs),
     /// Signal Temporal Logic: check formulas and compute robustness.
     #[command(subcommand)]
     Stl(cmd::stl::StlCommand),
@@ -49,6 +53,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Demo(a) => cmd::demo::run(a),
+        Command::Ask(a) => cmd::ask::run(a),
+        Command::Serve(a) => cmd::serve::run(a),
         Command::Stl(c) => cmd::stl::run(c),
         Command::Ltl(c) => cmd::ltl::run(c),
         Command::Scene(c) => cmd::scene::run(c),

@@ -1,0 +1,150 @@
+//! `clarify bench` end to end: generate the feasible tasks once, run every method on each,
+//! store and summarise.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use clarify_logic::templates::Family;
+use clarify_plan::planner::{AutoPlanner, Planner};
+use clarify_scene::Domain;
+use clarify_scene::task::{Task, generate};
+
+use crate::BenchError;
+use crate::episode::{EpisodeSettings, run_method};
+use crate::pipeline::plan_options;
+use crate::record::{EpisodeRecord, Method, StopMode};
+use crate::report::{DomainSummary, summarise, write_report};
+use crate::runner::{RunDir, episode_list, run_all};
+use crate::shard::Shard;
+
+/// Everything a benchmark run needs to know.
+#[derive(Debug, Clone)]
+pub struct BenchConfig {
+    /// Domains to run.
+    pub domains: Vec<Domain>,
+    /// Methods to compare.
+    pub methods: Vec<Method>,
+    /// Stopping modes (both give the auto-stop ablation).
+    pub stops: Vec<StopMode>,
+    /// Tasks per domain.
+    pub episodes: usize,
+    /// First task seed.
+    pub seed: u64,
+    /// Question budget B.
+    pub budget: usize,
+    /// Simulated-user answer noise.
+    pub user_noise: f64,
+    /// Results folder (records, journals, report); `None` keeps everything in memory.
+    pub out: Option<PathBuf>,
+    /// The slice of the episode list to run.
+    pub shard: Shard,
+    /// Parallel episodes.
+    pub workers: usize,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+/// Parses a domain name.
+pub fn parse_domain(name: &str) -> Result<Domain, BenchError> {
+    match name.trim().to_ascii_lowercase().as_str() {
+        "panda" => Ok(Domain::Panda),
+        "city" => Ok(Domain::City),
+        "school" => Ok(Domain::School),
+        "factory" => Ok(Domain::Factory),
+        other => Err(BenchError::Episode(format!(
+            "unknown domain '{other}': use panda, city, school, factory or all"
+        ))),
+    }
+}
+
+/// A benchmark task with the planner's feasibility filter applied (paper §V-B).
+pub fn feasible_task(domain: Domain, family: Family, seed: u64) -> Result<Task, BenchError> {
+    let planner = AutoPlanner::default();
+    let options = plan_options(seed);
+    let mut feasible = |scene: &clarify_scene::Scene, spec: &clarify_logic::Spec| {
+        planner.plan(scene, spec, &options).is_ok()
+    };
+    generate(domain, Some(family), seed, &mut feasible)
+        .map(|(t, _)| t)
+        .map_err(|e| BenchError::Episode(e.to_string()))
+}
+
+/// Runs the benchmark and, with an output folder, writes the report there.
+pub fn run_bench(
+    config: &BenchConfig,
+) -> Result<(Vec<EpisodeRecord>, Vec<DomainSummary>), BenchError> {
+    let names: Vec<String> = config
+        .domains
+        .iter()
+        .map(|d| d.name().to_string())
+        .collect();
+    let tasks = episode_list(
+        &names,
+        &config.methods,
+        &config.stops,
+        config.episodes,
+        config.seed,
+    );
+    let dir = match &config.out {
+        Some(p) => Some(RunDir::create(p)?),
+        None => None,
+    };
+    let cache: std::sync::Mutex<BTreeMap<(String, String, u64), Result<Task, String>>> =
+        std::sync::Mutex::new(BTreeMap::new());
+    let task_for = |t: &crate::runner::EpisodeTask| -> Result<Task, String> {
+        let key = (t.domain.clone(), t.family.clone(), t.seed);
+        if let Some(hit) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
+            return hit;
+        }
+        let made = (|| {
+            let domain = parse_domain(&t.domain).map_err(|e| e.to_string())?;
+            let family: Family = t
+                .family
+                .parse()
+                .map_err(|e: clarify_logic::templates::TemplateError| e.to_string())?;
+            feasible_task(domain, family, t.seed).map_err(|e| e.to_string())
+        })();
+        if let Ok(mut c) = cache.lock() {
+            c.insert(key, made.clone());
+        }
+        made
+    };
+    let records = run_all(
+        &tasks,
+        config.shard,
+        config.workers,
+        dir.as_ref(),
+        config.progress,
+        |t, journal| {
+            let settings = EpisodeSettings {
+                budget: config.budget,
+                stop: t.stop,
+                user_noise: config.user_noise,
+            };
+            match task_for(t) {
+                Ok(task) => run_method(&task, t.method, &settings, journal.as_deref()),
+                Err(why) => EpisodeRecord {
+                    id: t.id(),
+                    domain: t.domain.clone(),
+                    family: t.family.clone(),
+                    seed: t.seed,
+                    method: t.method,
+                    stop: t.stop,
+                    success: false,
+                    rounds: 0,
+                    spec: String::new(),
+                    truth: String::new(),
+                    times: Default::default(),
+                    overhead_ms_per_round: 0.0,
+                    dialogue: Vec::new(),
+                    error: Some(format!("task generation: {why}")),
+                },
+            }
+        },
+    )?;
+    let summaries = summarise(&records);
+    if let Some(d) = &dir {
+        write_report(d.root(), &summaries)?;
+    }
+    Ok((records, summaries))
+}
