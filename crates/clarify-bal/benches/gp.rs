@@ -7,6 +7,10 @@
 //!   30 observations, a pool of 512 decoded latent samples (fake codec), re-encoding,
 //!   acquisition over the pool and the entropy over 10 candidates. Target: ≤ 50 ms median.
 //!
+//! Every benchmark runs twice: `…/wall` with criterion's wall clock and `…/cpu` with the
+//! process CPU-time clock, because on a machine shared by many builds wall time mostly counts
+//! waiting for a core.
+//!
 //! `cargo bench -p clarify-bal --bench gp`
 
 use std::time::Duration;
@@ -17,9 +21,79 @@ use clarify_bal::gp::{GaussianProcess, GpConfig, KernelKind, Observation};
 use clarify_bal::pool::{PoolConfig, build_pool};
 use clarify_bal::{EpisodeConfig, LatentCodec, synthetic};
 use clarify_logic::Spec;
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+
+/// Process CPU time (all threads), in nanoseconds.
+struct CpuTime;
+
+fn cpu_now_ns() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime only writes the timespec we pass.
+    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 * 1e9 + ts.tv_nsec as f64
+}
+
+struct NanosFormatter;
+
+impl ValueFormatter for NanosFormatter {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if typical < 1e3 {
+            (1.0, "ns")
+        } else if typical < 1e6 {
+            (1e-3, "µs")
+        } else if typical < 1e9 {
+            (1e-6, "ms")
+        } else {
+            (1e-9, "s")
+        };
+        values.iter_mut().for_each(|v| *v *= factor);
+        unit
+    }
+
+    fn scale_throughputs(
+        &self,
+        _typical: f64,
+        _throughput: &Throughput,
+        values: &mut [f64],
+    ) -> &'static str {
+        values.iter_mut().for_each(|v| *v = 1e9 / *v);
+        "1/s (cpu)"
+    }
+
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+impl Measurement for CpuTime {
+    type Intermediate = f64;
+    type Value = f64;
+
+    fn start(&self) -> f64 {
+        cpu_now_ns()
+    }
+    fn end(&self, start: f64) -> f64 {
+        cpu_now_ns() - start
+    }
+    fn add(&self, a: &f64, b: &f64) -> f64 {
+        a + b
+    }
+    fn zero(&self) -> f64 {
+        0.0
+    }
+    fn to_f64(&self, value: &f64) -> f64 {
+        *value
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NanosFormatter
+    }
+}
 
 fn observations(n: usize) -> Vec<Observation> {
     let d = synthetic::dataset(n, 16, synthetic::train_seed(n), 0.05);
@@ -33,8 +107,8 @@ fn observations(n: usize) -> Vec<Observation> {
         .collect()
 }
 
-fn gp_fit(c: &mut Criterion) {
-    let mut group = c.benchmark_group("gp_fit");
+fn gp_fit<M: Measurement>(c: &mut Criterion<M>, clock: &str) {
+    let mut group = c.benchmark_group(format!("gp_fit/{clock}"));
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(4));
@@ -57,7 +131,7 @@ fn gp_fit(c: &mut Criterion) {
     group.finish();
 }
 
-fn round_overhead(c: &mut Criterion) {
+fn round_overhead<M: Measurement>(c: &mut Criterion<M>, clock: &str) {
     let codec = HashCodec { dim: 16 };
     let language = FakeLanguage::new(vec![], vec![]);
     let config = EpisodeConfig::default();
@@ -96,7 +170,7 @@ fn round_overhead(c: &mut Criterion) {
         local_samples: 256,
         local_radius: 0.5,
     };
-    let mut group = c.benchmark_group("round_overhead");
+    let mut group = c.benchmark_group(format!("round_overhead/{clock}"));
     group
         .sample_size(20)
         .measurement_time(Duration::from_secs(5));
@@ -131,5 +205,20 @@ fn round_overhead(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, gp_fit, round_overhead);
-criterion_main!(benches);
+fn wall(c: &mut Criterion<WallTime>) {
+    gp_fit(c, "wall");
+    round_overhead(c, "wall");
+}
+
+fn cpu(c: &mut Criterion<CpuTime>) {
+    gp_fit(c, "cpu");
+    round_overhead(c, "cpu");
+}
+
+criterion_group!(wall_clock, wall);
+criterion_group! {
+    name = cpu_clock;
+    config = Criterion::default().with_measurement(CpuTime);
+    targets = cpu
+}
+criterion_main!(wall_clock, cpu_clock);

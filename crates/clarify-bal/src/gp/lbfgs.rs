@@ -25,7 +25,7 @@ impl Default for LbfgsSettings {
     fn default() -> Self {
         LbfgsSettings {
             memory: 8,
-            max_iters: 40,
+            max_iters: 30,
             grad_tol: 1e-5,
             f_tol: 1e-7,
         }
