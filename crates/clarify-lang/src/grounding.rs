@@ -39,9 +39,11 @@ pub fn content_words(words: &[String]) -> Vec<String> {
 /// names nothing in the scene.
 pub fn ground_expression(vocab: &Vocabulary, words: &[String]) -> Vec<Match> {
     let content = content_words(words);
+    // a position word is geometry unless the scene names it as an attribute (Panda `side`)
+    let described = |w: &str| vocab.referents.iter().any(|r| r.descriptors.iter().any(|d| d == w));
     let (position, descriptive): (Vec<String>, Vec<String>) = content
         .into_iter()
-        .partition(|w| POSITION_WORDS.contains(&w.as_str()));
+        .partition(|w| POSITION_WORDS.contains(&w.as_str()) && !described(w));
     if descriptive.is_empty() {
         return Vec::new();
     }
@@ -133,13 +135,21 @@ pub fn describe(vocab: &Vocabulary, id: &str, others: &[String]) -> String {
     if same_name.is_empty() {
         return format!("{article}{}", r.name);
     }
-    for key in ["size", "color", "colour", "owner", "street", "floor", "material"] {
+    for key in [
+        "size", "color", "colour", "owner", "side", "depth", "placement", "addr:street", "street",
+        "floor", "material", "room_number", "role",
+    ] {
         if let Some(v) = r.attr(key) {
             if same_name.iter().all(|o| o.attr(key) != Some(v)) {
                 return match key {
-                    "size" | "color" | "colour" | "material" => {
+                    "size" | "color" | "colour" | "material" | "depth" => {
                         format!("{article}{v} {}", r.name)
                     }
+                    "side" if v == "middle" => format!("{article}{} in the middle", r.name),
+                    "side" => format!("{article}{} on the {v}", r.name),
+                    "placement" => format!("{article}{} {}", r.name, v.replace('_', " ")),
+                    "room_number" => format!("{article}{} in room {v}", r.name),
+                    "role" => format!("the {v}'s {}", r.name.to_lowercase()),
                     "owner" => format!("{v}'s {}", r.name),
                     "floor" => format!("{article}{} on floor {v}", r.name),
                     _ => format!("{article}{} on {v}", r.name),

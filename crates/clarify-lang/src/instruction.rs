@@ -184,9 +184,9 @@ fn apply_cue(a: &mut Analysis, s: &mut Scan, cue: Cue, at_clause_start: bool) {
             let is_after = cue == Cue::After;
             let last_in_sentence = last_goal.filter(|&g| g >= s.sentence_start);
             match (last_in_sentence, s.negated_since) {
-                (Some(g), Some(_)) if !is_after && a.mentions[g].role == Role::Avoid => {
+                (_, Some(x)) if !is_after => {
                     // "don't go to X before Y" = "don't go to X until Y"
-                    s.until_of = Some(g);
+                    s.until_of = Some(x);
                     clear_negation(s);
                 }
                 (Some(g), _) if !at_clause_start => {

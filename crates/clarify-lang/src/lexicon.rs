@@ -157,7 +157,7 @@ pub const VERBS: &[&str] = &[
     "heading", "drive", "driving", "walk", "walking", "navigate", "travel", "touch", "touching",
     "grab", "grabbing", "pick", "picking", "up", "take", "bring", "fetch", "come", "stop", "stopping",
     "arrive", "arriving", "approach", "approaching", "find", "check", "inspect", "deliver", "drop",
-    "put", "place", "push", "tap", "run", "make", "way", "pass", "passing", "past",
+    "put", "push", "tap", "run", "make", "way", "pass", "passing", "past",
     "enter", "entering", "proceed", "swing", "by", "to", "toward", "towards", "into", "over",
     "please", "can", "could", "you", "would", "i", "want", "need", "like", "me", "should", "must",
     "have", "has", "been", "be", "will", "let", "us", "robot", "do", "does", "did", "don", "ve",

@@ -35,3 +35,17 @@ pub use error::LangError;
 pub use offline::{OfflineConfig, OfflineLanguage};
 pub mod users;
 pub mod baselines;
+
+use clarify_bal::LanguageModule;
+use clarify_scene::Scene;
+
+/// The language module a name selects for a scene: `offline` (the embedded default); other
+/// names are LLM backends from the configuration (see [`llm`]).
+pub fn language_for(scene: &Scene, name: &str) -> Result<Box<dyn LanguageModule>, LangError> {
+    match name {
+        "offline" => Ok(Box::new(OfflineLanguage::new(scene, OfflineConfig::default()))),
+        other => Err(LangError::Config(format!(
+            "unknown --language `{other}`; use `offline` or a backend named in the LLM configuration"
+        ))),
+    }
+}

@@ -145,7 +145,8 @@ impl Vocabulary {
                 let push_words = |text: &str, words: &mut Vec<String>| {
                     for t in tokens(&text.replace(['_', ':', '-'], " ")) {
                         let s = stem(&t);
-                        if !STOP_WORDS.contains(&s.as_str()) && !words.contains(&s) {
+                        let useless = STOP_WORDS.contains(&s.as_str()) || crate::text::is_punct(&s);
+                        if !useless && !words.contains(&s) {
                             words.push(s);
                         }
                     }

@@ -1,0 +1,56 @@
+//! Hand-written commands (tests/data/commands.tsv): the offline module's initial candidate
+//! set should contain the intended specification for most of them, usually as the best one.
+//! The rates printed here are the ones reported in the closing note of issue 11.
+
+use std::collections::BTreeMap;
+
+use clarify_bal::LanguageModule;
+use clarify_lang::aspects::same_task;
+use clarify_lang::{OfflineConfig, OfflineLanguage};
+use clarify_logic::Spec;
+use clarify_scene::Scene;
+
+fn expected(scene: &Scene, text: &str) -> Spec {
+    if scene.domain == clarify_scene::Domain::City {
+        Spec::Ltl(clarify_logic::ltl::parse(text).expect("commands.tsv holds valid LTL"))
+    } else {
+        Spec::Stl(clarify_logic::stl::parse(text).expect("commands.tsv holds valid STL"))
+    }
+}
+
+#[test]
+fn hand_written_commands_are_mostly_understood() {
+    let data = include_str!("data/commands.tsv");
+    let mut scenes: BTreeMap<String, Scene> = BTreeMap::new();
+    let (mut total, mut contained, mut top) = (0usize, 0usize, 0usize);
+    let mut misses = Vec::new();
+    for line in data.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
+        let fields: Vec<&str> = line.split('\t').collect();
+        assert_eq!(fields.len(), 3, "three tab-separated fields: {line}");
+        let scene = scenes
+            .entry(fields[0].to_string())
+            .or_insert_with(|| clarify_scene::load(fields[0]).expect("built-in scene"))
+            .clone();
+        let want = expected(&scene, fields[2]);
+        let mut lang = OfflineLanguage::new(&scene, OfflineConfig::default());
+        let cands = lang.propose(fields[1]).expect("every command grounds something");
+        total += 1;
+        if cands.iter().any(|c| same_task(&c.spec, &want)) {
+            contained += 1;
+        } else {
+            misses.push(format!("{} | {}", fields[0], fields[1]));
+        }
+        top += usize::from(same_task(&cands[0].spec, &want));
+    }
+    let rate = contained as f64 / total as f64;
+    println!(
+        "hand-written commands: {total}, intended spec in initial set {:.1}%, best candidate {:.1}%",
+        100.0 * rate,
+        100.0 * top as f64 / total as f64
+    );
+    for m in &misses {
+        println!("  missed: {m}");
+    }
+    assert!(total >= 100);
+    assert!(rate >= 0.7, "only {contained}/{total} contained");
+}
