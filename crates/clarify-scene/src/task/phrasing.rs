@@ -443,15 +443,24 @@ impl Writer<'_> {
 
 fn window_text(lo: f64, hi: f64, relative: bool, rng: &mut impl Rng) -> String {
     let (lo_s, hi_s) = (seconds(lo), seconds(hi));
-    let forms: Vec<String> = if relative {
+    let forms: Vec<String> = if (hi - lo).abs() < 1e-9 {
+        if relative {
+            vec![format!(" exactly {lo_s} s later")]
+        } else {
+            vec![
+                format!(" at exactly {lo_s} s"),
+                format!(" right at the {lo_s} s mark"),
+            ]
+        }
+    } else if relative {
         if lo <= 1e-9 {
             vec![
-                format!(" within {hi_s} s of that"),
+                format!(" within {hi_s} s"),
                 format!(" no more than {hi_s} seconds later"),
             ]
         } else {
             vec![
-                format!(" {lo_s} to {hi_s} s after that"),
+                format!(" {lo_s} to {hi_s} s later"),
                 format!(" between {lo_s} and {hi_s} seconds later"),
             ]
         }
