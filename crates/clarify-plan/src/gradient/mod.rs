@@ -226,6 +226,7 @@ impl Planner for GradientPlanner {
             "below_margin".into()
         };
         stats.objective = Some(eval.smooth);
+        stats.counters.insert("loss".into(), eval.loss);
         stats
             .counters
             .insert("min_obstacle_clearance_m".into(), eval.min_clearance);

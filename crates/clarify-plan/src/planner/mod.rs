@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 mod auto;
 mod check;
+pub mod draw;
 
 pub use auto::{AutoPlanner, PlannerKind};
 
