@@ -23,9 +23,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for domain in [Domain::Panda, Domain::City, Domain::School, Domain::Factory] {
         let (tasks, stats) =
             task::generate_many(domain, None, 0, per_domain, &mut task::always_feasible)?;
+        let (_, reach_stats) =
+            task::generate_many(domain, None, 0, per_domain, &mut task::reachable_in_time)?;
         let scene = task::scene_for(domain, 0)?;
         println!(
-            "{:8} objects {:3} goals {:3} obstacles {:3} propositions {:3} | tasks {} attempts {} unambiguous-rejected {:.3}",
+            "{:8} objects {:3} goals {:3} obstacles {:3} propositions {:3} | tasks {} attempts {} unambiguous-rejected {:.3} | reachable_in_time rejects {:.3} of {} attempts",
             domain.name(),
             scene.objects.len(),
             scene.goal_ids().len(),
@@ -33,7 +35,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             scene.propositions().len(),
             tasks.len(),
             stats.attempts,
-            stats.unambiguous_rate()
+            stats.unambiguous_rate(),
+            reach_stats.infeasible_rate(),
+            reach_stats.attempts
         );
         for t in &tasks {
             total += 1;
@@ -56,6 +60,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         }
     }
+    let maps: Vec<String> = clarify_scene::city::map_names()
+        .into_iter()
+        .map(|m| {
+            clarify_scene::city::load(m).map(|s| {
+                let g = s.graph.as_ref().map_or(0, |g| g.nodes.len());
+                format!("{m} {} ({g} nodes)", s.objects.len())
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    println!("city maps (landmarks): {}", maps.join(", "));
     println!("tasks: {total}");
     for (k, n) in &mix {
         println!(

@@ -21,10 +21,12 @@
 
 mod describe;
 mod phrasing;
+mod reach;
 mod reading;
 
 pub use describe::{Description, ambiguous, descriptions, precise};
 pub use phrasing::seconds;
+pub use reach::{reachable_in_time, top_speed};
 pub use reading::{Core, Reading, Visit, read_ltl, read_stl};
 
 use std::collections::BTreeMap;
