@@ -68,15 +68,19 @@ impl EntropyPlateau {
 
     /// Records this round's entropy and says whether the plateau test now fires.
     pub fn observe(&mut self, entropy: f64) -> bool {
-        if let Some(&last) = self.history.last() {
-            if entropy < last - self.min_decrease {
-                self.stalled = 0;
-            } else {
-                self.stalled += 1;
-            }
-        }
         self.history.push(entropy);
+        self.stalled = self
+            .history
+            .windows(2)
+            .rev()
+            .take_while(|w| w[1] >= w[0] - self.min_decrease)
+            .count();
         self.patience > 0 && self.stalled >= self.patience
+    }
+
+    /// Forgets every round from `rounds` on (a round being recomputed).
+    pub fn truncate(&mut self, rounds: usize) {
+        self.history.truncate(rounds);
     }
 
     /// Entropies seen so far, one per round.

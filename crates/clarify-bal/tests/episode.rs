@@ -397,7 +397,7 @@ fn the_episode_can_be_driven_step_by_step() {
 }
 
 #[test]
-fn an_unreadable_answer_is_reported_as_a_language_error() {
+fn an_unreadable_answer_is_reported_and_the_question_stays_open() {
     let (universe, initial, _) = world();
     let codec = FakeCodec::new(universe);
     let mut state = EpisodeState::new(
@@ -409,10 +409,9 @@ fn an_unreadable_answer_is_reported_as_a_language_error() {
         None,
     )
     .unwrap();
-    assert!(matches!(
-        state.next_prompt().unwrap(),
-        Prompt::Question { .. }
-    ));
+    let Prompt::Question { question, .. } = state.next_prompt().unwrap() else {
+        panic!("budget mode asks a question first");
+    };
     assert!(matches!(
         state.give_answer("no idea"),
         Err(BalError::Language {
@@ -420,6 +419,16 @@ fn an_unreadable_answer_is_reported_as_a_language_error() {
             ..
         })
     ));
+    assert!(state.dialogue().is_empty());
+    let Prompt::Question {
+        question: again, ..
+    } = state.next_prompt().unwrap()
+    else {
+        panic!("the same question is still open");
+    };
+    assert_eq!(again, question);
+    state.give_answer("best=0.5 challenger=0.1").unwrap();
+    assert_eq!((state.round(), state.dialogue().len()), (1, 1));
 }
 
 #[test]

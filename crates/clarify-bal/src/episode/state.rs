@@ -79,6 +79,14 @@ struct Query {
     record: QueryRecord,
 }
 
+/// What an answer changes, before it is committed.
+struct AnswerOutcome {
+    added: Vec<ObservationRecord>,
+    turn: Turn,
+    next: Vec<Candidate>,
+    points: Vec<Vec<f64>>,
+}
+
 /// The round in progress.
 struct RoundWork {
     gp: GaussianProcess,
@@ -487,6 +495,8 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         };
         timings.gp_ms += ms(t);
         self.warm = Some(gp.hyperparameters().clone());
+        // A round recomputed after an error must not count its entropy twice.
+        self.plateau.truncate(self.round);
         let plateau = self.plateau.observe(entropy);
         let pending_stop = if self.round >= self.config.budget {
             Some(StopReason::BudgetExhausted)
@@ -637,7 +647,8 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         Ok(())
     }
 
-    /// Algorithm 1, line 10: score the answer, add the observations, regenerate C_{t+1}.
+    /// Algorithm 1, line 10: score the answer, add the observations, regenerate C_{t+1}. On an
+    /// error nothing changes, so the front end can offer the same question again.
     fn apply_answer(&mut self, answer: &str) -> Result<(), BalError> {
         let Some(mut work) = self.work.take() else {
             return Err(BalError::WrongPhase {
@@ -645,8 +656,22 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
                 phase: self.phase.describe(),
             });
         };
+        match self.answer_outcome(&mut work, answer) {
+            Ok(outcome) => self.commit_answer(work, outcome, answer),
+            Err(e) => {
+                self.work = Some(work);
+                Err(e)
+            }
+        }
+    }
+
+    /// Everything the answer changes, computed without changing the state yet.
+    fn answer_outcome(
+        &mut self,
+        work: &mut RoundWork,
+        answer: &str,
+    ) -> Result<AnswerOutcome, BalError> {
         let Some(query) = work.query.as_ref() else {
-            self.work = Some(work);
             return Err(BalError::WrongPhase {
                 operation: "answer a question",
                 phase: "without a question",
@@ -683,20 +708,16 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
                 point: query.point.clone(),
             },
         ];
-        self.answers.extend(added.iter().cloned());
-        self.dialogue.push(Turn {
+        let turn = Turn {
             question: query.question.clone(),
             answer: answer.to_string(),
-        });
+        };
+        let mut dialogue = self.dialogue.clone();
+        dialogue.push(turn.clone());
         let t = Instant::now();
         let regenerated = self
             .language
-            .regenerate(
-                &self.instruction,
-                &self.dialogue,
-                &self.candidates,
-                &query.spec,
-            )
+            .regenerate(&self.instruction, &dialogue, &self.candidates, &query.spec)
             .map_err(|source| BalError::Language {
                 stage: "regenerate candidates",
                 source,
@@ -719,9 +740,27 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             });
         }
         let points = self.encode(&next, &mut work.timings)?;
+        Ok(AnswerOutcome {
+            added,
+            turn,
+            next,
+            points,
+        })
+    }
+
+    fn commit_answer(
+        &mut self,
+        work: RoundWork,
+        outcome: AnswerOutcome,
+        answer: &str,
+    ) -> Result<(), BalError> {
+        let query = work
+            .query
+            .as_ref()
+            .map(|q| (q.record.clone(), q.question.clone()));
         let record = RoundRecord {
             round: self.round,
-            candidates: std::mem::take(&mut work.candidates),
+            candidates: work.candidates.clone(),
             gp: work.gp_record.clone(),
             best: work.best.clone(),
             best_mean: work.best_mean,
@@ -729,21 +768,22 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             plan: work.plan.clone(),
             plan_error: work.plan_error.clone(),
             approved: work.approved,
-            query: Some(query.record.clone()),
-            question: Some(query.question.clone()),
+            query: query.as_ref().map(|q| q.0.clone()),
+            question: query.map(|q| q.1),
             answer: Some(answer.to_string()),
-            observations: added,
-            next_candidates: next.iter().map(CandidateRecord::of).collect(),
+            observations: outcome.added.clone(),
+            next_candidates: outcome.next.iter().map(CandidateRecord::of).collect(),
             timings: work.timings,
         };
-        self.journal_write(&Record::Round(Box::new(record)))?;
+        self.answers.extend(outcome.added);
+        self.dialogue.push(outcome.turn);
         self.timings.add(&work.timings);
-        self.candidates = next;
-        self.candidate_points = points;
-        self.last_best = Some(work.best.clone());
+        self.candidates = outcome.next;
+        self.candidate_points = outcome.points;
+        self.last_best = Some(work.best);
         self.round += 1;
         self.phase = Phase::NeedRound;
-        Ok(())
+        self.journal_write(&Record::Round(Box::new(record)))
     }
 
     /// Ends the episode: plans φ̂ if it was not planned yet and journals the last round.
