@@ -78,6 +78,12 @@ def botorch_rows(repeats):
     test_x = torch.tensor(tx, dtype=torch.float64)
     test_y = torch.tensor(ty, dtype=torch.float64)
     rows = []
+    # One untimed fit first: torch's first call pays for lazy initialisation (and JIT scripting).
+    wx, wy = dataset(10, DIM, train_seed(10), NOISE)
+    warm = SingleTaskGP(torch.tensor(wx, dtype=torch.float64),
+                        torch.tensor(wy, dtype=torch.float64).unsqueeze(-1),
+                        input_transform=Normalize(d=DIM), outcome_transform=Standardize(m=1))
+    fit_gpytorch_mll(ExactMarginalLogLikelihood(warm.likelihood, warm))
     for kernel in ["Rbf", "Matern52"]:
         for n in SIZES:
             x, y = dataset(n, DIM, train_seed(n), NOISE)
