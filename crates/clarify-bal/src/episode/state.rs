@@ -130,6 +130,7 @@ pub struct EpisodeState<L, C, P: SpecPlanner> {
     reason: Option<StopReason>,
     final_approval: Option<bool>,
     last_best: Option<SpecRecord>,
+    last_round: Option<RoundRecord>,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -261,6 +262,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             reason: None,
             final_approval: None,
             last_best: None,
+            last_round: None,
         };
         let mut t = StageTimings::default();
         state.candidate_points = state.encode(&candidates, &mut t)?;
@@ -411,6 +413,12 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             .as_ref()
             .map(|w| &w.best.spec)
             .or(self.last_best.as_ref().map(|b| &b.spec))
+    }
+
+    /// The journal record of the last completed round (for a front end that shows the model's
+    /// state: hyperparameters, α of the query, entropy, pool size).
+    pub fn last_round(&self) -> Option<&RoundRecord> {
+        self.last_round.as_ref()
     }
 
     /// The dialogue so far.
@@ -783,7 +791,12 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         self.last_best = Some(work.best);
         self.round += 1;
         self.phase = Phase::NeedRound;
-        self.journal_write(&Record::Round(Box::new(record)))
+        let record = Record::Round(Box::new(record));
+        let written = self.journal_write(&record);
+        if let Record::Round(r) = record {
+            self.last_round = Some(*r);
+        }
+        written
     }
 
     /// Ends the episode: plans φ̂ if it was not planned yet and journals the last round.
@@ -807,7 +820,11 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
                 next_candidates: Vec::new(),
                 timings: work.timings,
             };
-            self.journal_write(&Record::Round(Box::new(record)))?;
+            let record = Record::Round(Box::new(record));
+            self.journal_write(&record)?;
+            if let Record::Round(r) = record {
+                self.last_round = Some(*r);
+            }
             self.timings.add(&work.timings);
             self.last_best = Some(work.best);
         }
