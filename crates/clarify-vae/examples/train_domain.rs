@@ -1,6 +1,6 @@
 //! Runs the same training job as `clarify vae train` without building the whole CLI:
 //! `cargo run --release -p clarify-vae --example train_domain -- DOMAIN CONFIG STEPS MINUTES
-//! FREE_BITS THREADS OUT`.
+//! FREE_BITS THREADS OUT [INIT WARMUP SEED]`.
 
 use std::path::PathBuf;
 
@@ -26,8 +26,14 @@ fn main() {
             free_bits: parse(5, "3") as f32,
             threads: parse(6, "1") as usize,
             progress: true,
+            warmup: parse(9, "0.15") as f32,
+            seed: parse(10, "1") as u64,
             ..TrainOptions::default()
         },
+        init: args
+            .get(8)
+            .filter(|p| !p.is_empty() && p.as_str() != "-")
+            .map(PathBuf::from),
     };
     let out = PathBuf::from(arg(7, "model.safetensors"));
     match run_training(&job, &out, &args.join(" ")) {

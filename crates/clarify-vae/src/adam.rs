@@ -57,13 +57,12 @@ impl Adam {
         let ms = self.m.mats_mut();
         let vs = self.v.mats_mut();
         for (((wm, gm), mm), vm) in w.mats_mut().into_iter().zip(grads).zip(ms).zip(vs) {
-            for i in 0..wm.data.len() {
-                let gi = gm[i] * scale;
-                mm.data[i] = self.beta1 * mm.data[i] + (1.0 - self.beta1) * gi;
-                vm.data[i] = self.beta2 * vm.data[i] + (1.0 - self.beta2) * gi * gi;
-                let mhat = mm.data[i] / c1;
-                let vhat = vm.data[i] / c2;
-                wm.data[i] -= self.lr * mhat / (vhat.sqrt() + self.eps);
+            let moments = mm.data.iter_mut().zip(vm.data.iter_mut());
+            for ((wi, &g), (m, v)) in wm.data.iter_mut().zip(gm).zip(moments) {
+                let gi = g * scale;
+                *m = self.beta1 * *m + (1.0 - self.beta1) * gi;
+                *v = self.beta2 * *v + (1.0 - self.beta2) * gi * gi;
+                *wi -= self.lr * (*m / c1) / ((*v / c2).sqrt() + self.eps);
             }
         }
         norm

@@ -67,7 +67,7 @@ impl Vae {
             place: place.to_string(),
             reason,
         };
-        let meta = metadata(bytes).map_err(|r| fail(r))?;
+        let meta = metadata(bytes).map_err(&fail)?;
         let get = |k: &str| {
             meta.get(k).cloned().ok_or_else(|| {
                 fail(format!(

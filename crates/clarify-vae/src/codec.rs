@@ -227,10 +227,17 @@ impl Vae {
     }
 }
 
+/// Deals length-sorted chunks alternately to two threads so both get a similar load.
 fn halves<'a>(chunks: &[&'a [usize]]) -> Vec<Vec<&'a [usize]>> {
-    let mid = chunks.len().div_ceil(2);
-    vec![chunks[..mid].to_vec(), chunks[mid..].to_vec()]
+    let mut parts = vec![Vec::new(), Vec::new()];
+    for (i, c) in chunks.iter().enumerate() {
+        parts[i % 2].push(*c);
+    }
+    parts
 }
+
+/// A latent point and the specification it decodes to (`None` if it does not ground).
+pub type LatentSample = (Vec<f64>, Option<Spec>);
 
 /// A VAE bound to one scene's ordered proposition list (`Scene::propositions()`): encodes and
 /// decodes grounded specifications. Cheap to clone (the model is shared).
@@ -323,11 +330,7 @@ impl SceneCodec {
     }
 
     /// `n` specifications decoded from the latent prior, with their latent points, seeded.
-    pub fn sample_prior(
-        &self,
-        n: usize,
-        seed: u64,
-    ) -> Result<Vec<(Vec<f64>, Option<Spec>)>, VaeError> {
+    pub fn sample_prior(&self, n: usize, seed: u64) -> Result<Vec<LatentSample>, VaeError> {
         let points = self.vae.prior_points(n, seed);
         let specs = self.decode(&points)?;
         Ok(points.into_iter().zip(specs).collect())

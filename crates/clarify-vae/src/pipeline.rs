@@ -27,6 +27,10 @@ pub struct TrainJob {
     pub heldout: usize,
     /// Optimiser settings.
     pub options: TrainOptions,
+    /// Continue from this checkpoint's weights (same grammar and configuration) instead of a
+    /// fresh initialisation; Adam starts afresh.
+    #[serde(default)]
+    pub init: Option<PathBuf>,
 }
 
 /// What a training job wrote.
@@ -67,7 +71,23 @@ pub fn run_training(job: &TrainJob, out: &Path, command: &str) -> Result<TrainOu
     let data =
         corpus::derivations(domain, job.corpus, job.options.seed).map_err(|e| bad("corpus", e))?;
     let held = heldout(domain, job.heldout, job.options.seed)?;
-    let mut vae = Vae::new(config, domain.grammar(), job.options.seed);
+    let mut vae = match &job.init {
+        None => Vae::new(config, domain.grammar(), job.options.seed),
+        Some(path) => {
+            let v = Vae::load(path, domain.grammar())?;
+            if v.config() != &config {
+                return Err(bad(
+                    &path.display().to_string(),
+                    format!(
+                        "was trained with {:?}, not the `{}` configuration",
+                        v.config(),
+                        job.config
+                    ),
+                ));
+            }
+            v
+        }
+    };
     let title = format!("{} ({})", domain.name(), job.config);
     let curve_svg = out.with_extension("svg");
     let mut save_error = None;

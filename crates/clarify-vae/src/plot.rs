@@ -6,6 +6,9 @@ use plotters::prelude::*;
 
 use crate::train::CurvePoint;
 
+/// A named, coloured quantity read off each curve point.
+type Series = (&'static str, RGBColor, fn(&CurvePoint) -> f64);
+
 /// Draws `curve` to an SVG file; `title` names the run.
 pub fn learning_curve(curve: &[CurvePoint], title: &str, path: &Path) -> Result<(), String> {
     let fail = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
@@ -30,7 +33,7 @@ pub fn learning_curve(curve: &[CurvePoint], title: &str, path: &Path) -> Result<
         .y_desc("nats per formula")
         .draw()
         .map_err(|e| fail(&e))?;
-    let series: [(&str, RGBColor, fn(&CurvePoint) -> f64); 3] = [
+    let series: [Series; 3] = [
         ("loss", BLACK, |p| p.loss),
         ("reconstruction NLL", BLUE, |p| p.recon),
         ("KL", RED, |p| p.kl),
@@ -70,7 +73,7 @@ pub fn learning_curve(curve: &[CurvePoint], title: &str, path: &Path) -> Result<
         .iter()
         .filter(|p| p.heldout_token_exact.is_some())
         .collect();
-    let held: [(&str, RGBColor, fn(&CurvePoint) -> f64); 2] = [
+    let held: [Series; 2] = [
         ("token-exact", GREEN, |p| {
             p.heldout_token_exact.unwrap_or(0.0)
         }),

@@ -39,6 +39,9 @@ pub struct TrainOptions {
     pub progress: bool,
     /// Stop after this many seconds of wall time (the best checkpoint so far is kept).
     pub max_seconds: Option<f64>,
+    /// Stop after this step although the schedule (warm-up) is laid out over `steps`; replays
+    /// a run that a time limit stopped, step for step.
+    pub stop_step: Option<usize>,
 }
 
 impl Default for TrainOptions {
@@ -56,6 +59,7 @@ impl Default for TrainOptions {
             seed: 1,
             progress: false,
             max_seconds: None,
+            stop_step: None,
         }
     }
 }

@@ -153,7 +153,7 @@ impl Grammar {
             max: self.spec().steps,
         };
         let k = (value / dt).round();
-        if !(k >= 0.0) || (value - k * dt).abs() > GRID_TOL * value.abs().max(1.0) {
+        if k.is_nan() || k < 0.0 || (value - k * dt).abs() > GRID_TOL * value.abs().max(1.0) {
             return Err(off_grid);
         }
         Ok(k as usize)

@@ -54,7 +54,7 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = 0.15)]
     warmup: f32,
     /// Free bits per latent dimension, in nats.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 3.0)]
     free_bits: f32,
     /// Evaluate on the held-out set every this many steps.
     #[arg(long, default_value_t = 250)]
@@ -65,9 +65,15 @@ pub struct TrainArgs {
     /// Stop after this many minutes, keeping the best checkpoint so far.
     #[arg(long)]
     minutes: Option<f64>,
+    /// Stop after this step (the schedule still spans --steps): replays a time-limited run.
+    #[arg(long)]
+    stop_step: Option<usize>,
     /// Seed of corpus, initialisation and noise.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Continue from this checkpoint (same domain and configuration) instead of from scratch.
+    #[arg(long)]
+    init: Option<PathBuf>,
     /// Print the result as one JSON object.
     #[arg(long)]
     json: bool,
@@ -150,7 +156,9 @@ fn train(a: TrainArgs) -> CmdResult {
             seed: a.seed,
             progress: !a.json,
             max_seconds: a.minutes.map(|m| m * 60.0),
+            stop_step: a.stop_step,
         },
+        init: a.init.clone(),
     };
     let outcome = run_training(&job, &out, &command.join(" ")).map_err(classify)?;
     let r = &outcome.report;
