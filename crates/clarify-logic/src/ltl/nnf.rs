@@ -258,6 +258,28 @@ pub fn release(a: Nnf, b: Nnf) -> Nnf {
     }
 }
 
+impl Ltl {
+    /// True when the formula is syntactically co-safe: its LTLf negation normal form uses
+    /// only `F`, `U`, strong `X`, `∧`, `∨` and literals. Then a finite word satisfying it
+    /// under LTLf is a good prefix (every infinite continuation satisfies it), so a finite
+    /// plan found with the LTLf DFA is also a plan under LTL.
+    pub fn is_syntactically_co_safe(&self) -> bool {
+        fn walk(f: &Nnf) -> bool {
+            match f {
+                Nnf::True | Nnf::False | Nnf::Lit(..) => true,
+                Nnf::And(xs) | Nnf::Or(xs) => xs.iter().all(walk),
+                Nnf::Next(a) | Nnf::Finally(a) => walk(a),
+                Nnf::Until(a, b) => walk(a) && walk(b),
+                Nnf::WeakNext(_) | Nnf::Globally(_) | Nnf::Release(..) => false,
+            }
+        }
+        match Alphabet::new(self.props()) {
+            Ok(alphabet) => walk(&to_nnf(self, &alphabet, Semantics::Finite)),
+            Err(_) => false,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::parser::parse;
@@ -267,6 +289,16 @@ mod tests {
         let f = parse(text).expect("formula");
         let a = Alphabet::new(f.props()).expect("alphabet");
         to_nnf(&f, &a, s)
+    }
+
+    #[test]
+    fn co_safety_is_read_off_the_negation_normal_form() {
+        for yes in ["F a & F b", "(!b U a) & F b", "!G !a", "X a"] {
+            assert!(parse(yes).expect("formula").is_syntactically_co_safe(), "{yes}");
+        }
+        for no in ["G F a", "F a & G !b", "!X a", "a W b"] {
+            assert!(!parse(no).expect("formula").is_syntactically_co_safe(), "{no}");
+        }
     }
 
     #[test]

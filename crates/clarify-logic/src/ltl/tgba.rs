@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use super::graph::{self, Scc};
 use super::guard::Cube;
-use super::vwaa::{Move, StateSet, Vwaa, product_raw};
+use super::vwaa::{StateSet, Vwaa};
 
 /// A TGBA edge: guard, target, and the acceptance sets it belongs to (bit `j` = set `j`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -42,6 +42,11 @@ impl Tgba {
         if until.len() > 64 {
             return Err(TooManySets);
         }
+        // Acceptance set of each VWAA state, for the until states.
+        let mut slot = vec![None; v.states.len()];
+        for (j, &u) in until.iter().enumerate() {
+            slot[u] = Some(j);
+        }
         let mut ids: HashMap<Option<StateSet>, usize> = HashMap::new();
         let mut keys: Vec<Option<StateSet>> = Vec::new();
         let mut edges: Vec<Vec<TgbaEdge>> = Vec::new();
@@ -55,16 +60,16 @@ impl Tgba {
         let mut next = 0;
         while next < keys.len() {
             let moves = match keys[next] {
-                Some(e) => conjunction_moves(v, e),
+                Some(e) => conjunction_moves(v, &slot, e),
                 None => v
                     .initial
                     .iter()
-                    .flat_map(|&e| conjunction_moves(v, e))
+                    .flat_map(|&e| conjunction_moves(v, &slot, e))
                     .collect(),
             };
             let mut out = Vec::with_capacity(moves.len());
-            for (guard, target) in moves {
-                let marks = acceptance(v, &until, guard, target);
+            for (guard, target, fulfilled) in moves {
+                let marks = acceptance(&until, target, fulfilled);
                 let len = keys.len();
                 let id = *ids.entry(Some(target)).or_insert(len);
                 if id == len {
@@ -247,11 +252,29 @@ impl Tgba {
     }
 }
 
-/// The moves of a conjunction of VWAA states: the product of their moves.
-fn conjunction_moves(v: &Vwaa, e: StateSet) -> Vec<Move> {
-    let mut acc = vec![(Cube::TRUE, StateSet::EMPTY)];
+/// A move of a conjunction under construction: guard, targets, and the acceptance sets of
+/// the until states whose own chosen move left them (bit `j` for until state `u_j`).
+type PartialMove = (Cube, StateSet, u64);
+
+/// The moves of a conjunction of VWAA states: the product of their moves, each remembering
+/// which until states it lets go. Pruning after every factor is safe because a move that is
+/// implied (weaker guard, fewer targets, at least the same until states let go) stays
+/// implied whatever the remaining factors add.
+fn conjunction_moves(v: &Vwaa, slot: &[Option<usize>], e: StateSet) -> Vec<PartialMove> {
+    let mut acc: Vec<PartialMove> = vec![(Cube::TRUE, StateSet::EMPTY, 0)];
     for q in e.iter() {
-        acc = product_raw(&acc, &v.delta[q]);
+        let mut next = Vec::with_capacity(acc.len() * v.delta[q].len());
+        for &(g, t, f) in &acc {
+            for &(h, u) in &v.delta[q] {
+                let Some(gh) = g.and(h) else { continue };
+                let left = match slot[q] {
+                    Some(j) if !u.contains(q) => 1u64 << j,
+                    _ => 0,
+                };
+                next.push((gh, t.union(u), f | left));
+            }
+        }
+        acc = prune_partial(next);
         if acc.is_empty() {
             break;
         }
@@ -259,16 +282,32 @@ fn conjunction_moves(v: &Vwaa, e: StateSet) -> Vec<Move> {
     acc
 }
 
-/// Gastin–Oddoux acceptance: the edge `(α, e')` is in set `j` (for `U` state `u_j`) when
-/// `u_j ∉ e'`, or some move `(β, e'')` of `u_j` with `u_j ∉ e''`, `α ⇒ β`, `e'' ⊆ e'` exists.
-fn acceptance(v: &Vwaa, until: &[usize], guard: Cube, target: StateSet) -> u64 {
-    let mut marks = 0;
+fn prune_partial(mut moves: Vec<PartialMove>) -> Vec<PartialMove> {
+    moves.sort();
+    moves.dedup();
+    let keep: Vec<bool> = (0..moves.len())
+        .map(|i| {
+            let (g, e, f) = moves[i];
+            !moves.iter().enumerate().any(|(j, &(h, t, k))| {
+                j != i && g.implies(h) && t.is_subset(e) && f & k == f
+            })
+        })
+        .collect();
+    moves
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(m, k)| k.then_some(m))
+        .collect()
+}
+
+/// The edge is in set `j` (until state `u_j`) when `u_j` is not a target, or `u_j` was a
+/// source state whose chosen move left it (the run's `u_j` branch ended; a fresh `u_j` may
+/// start). This is the edge-wise form of Gastin–Oddoux's condition; it accepts a subset of
+/// their edges and the same language.
+fn acceptance(until: &[usize], target: StateSet, fulfilled: u64) -> u64 {
+    let mut marks = fulfilled;
     for (j, &u) in until.iter().enumerate() {
-        let ok = !target.contains(u)
-            || v.delta[u]
-                .iter()
-                .any(|&(g, e)| !e.contains(u) && guard.implies(g) && e.is_subset(target));
-        if ok {
+        if !target.contains(u) {
             marks |= 1 << j;
         }
     }

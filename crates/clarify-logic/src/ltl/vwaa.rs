@@ -42,7 +42,16 @@ impl StateSet {
 
     /// The states, ascending.
     pub fn iter(self) -> impl Iterator<Item = usize> {
-        (0..MAX_VWAA_STATES).filter(move |&i| self.contains(i))
+        (0..4).flat_map(move |k| {
+            let mut word = self.0[k];
+            std::iter::from_fn(move || {
+                (word != 0).then(|| {
+                    let bit = word.trailing_zeros() as usize;
+                    word &= word - 1;
+                    k * 64 + bit
+                })
+            })
+        })
     }
 }
 
@@ -199,9 +208,8 @@ pub fn product(a: &[Move], b: &[Move]) -> Vec<Move> {
     prune_moves(product_raw(a, b))
 }
 
-/// The conjunction of two move sets: pairwise guard conjunction and target union, without
-/// pruning (across states, a move that looks implied may be the one that fulfils an until).
-pub fn product_raw(a: &[Move], b: &[Move]) -> Vec<Move> {
+/// The conjunction of two move sets: pairwise guard conjunction and target union.
+fn product_raw(a: &[Move], b: &[Move]) -> Vec<Move> {
     let mut out = Vec::with_capacity(a.len() * b.len());
     for (ga, ea) in a {
         for (gb, eb) in b {
