@@ -5,7 +5,7 @@
 //! The evaluator here is by definition (DESIGN §3): windows in time units with a 1e-9 tolerance,
 //! closed until, truncated end of trace, weak next.
 
-use clarify_logic::ltl::Ltl;
+use clarify_logic::ltl::{FiniteWord, Lasso, Ltl, holds_on_finite, holds_on_lasso, letter};
 use clarify_logic::stl::{CmpOp, Expr, Formula, Interval, Prop};
 use clarify_scene::Scene;
 
@@ -30,11 +30,67 @@ pub(super) fn stl_robustness(
     Ok(signals.rho(formula, 0))
 }
 
-/// Exact LTL verdict of a graph path; +∞ when satisfied, −∞ when not.
-pub(super) fn ltl_robustness(_formula: &Ltl, _path: &GraphPath) -> Result<f64, PlanError> {
-    Err(PlanError::Unsupported(
-        "LTL verification waits for clarify-logic's lasso semantics".into(),
-    ))
+/// Exact LTL verdict of a graph path; +∞ when satisfied, −∞ when not. The word is re-read from
+/// the scene's transition system (not taken from the planner), and every step must follow an
+/// edge or stay put; a lasso's closing step from its last node back to the cycle start too.
+pub(super) fn ltl_robustness(
+    scene: &Scene,
+    formula: &Ltl,
+    path: &GraphPath,
+) -> Result<f64, PlanError> {
+    let graph = scene.graph.as_ref().ok_or_else(|| {
+        PlanError::BadSpec(format!(
+            "scene `{}` has no transition system to check a graph path against",
+            scene.name
+        ))
+    })?;
+    if path.nodes.is_empty() {
+        return Err(PlanError::Solver("the graph path has no nodes".into()));
+    }
+    let adjacency = graph.adjacency();
+    let step_ok = |a: usize, b: usize| {
+        a == b || adjacency.get(a).is_some_and(|next| next.iter().any(|(n, _)| *n == b))
+    };
+    let mut letters = Vec::with_capacity(path.nodes.len());
+    for (i, &node) in path.nodes.iter().enumerate() {
+        let labels = graph.labels.get(node).ok_or_else(|| {
+            PlanError::Solver(format!("graph path visits node {node}, which the scene lacks"))
+        })?;
+        if i > 0 && !step_ok(path.nodes[i - 1], node) {
+            return Err(PlanError::Solver(format!(
+                "graph path steps from node {} to node {node} without an edge",
+                path.nodes[i - 1]
+            )));
+        }
+        letters.push(letter(labels));
+    }
+    let holds = match path.cycle_start {
+        None => {
+            let word = FiniteWord::new(letters).map_err(|e| PlanError::Solver(e.to_string()))?;
+            holds_on_finite(formula, &word)
+        }
+        Some(c) => {
+            let (Some(&last), Some(&first)) = (path.nodes.last(), path.nodes.get(c)) else {
+                return Err(PlanError::Solver(format!(
+                    "graph path cycle starts at step {c} of {}",
+                    path.nodes.len()
+                )));
+            };
+            if !step_ok(last, first) {
+                return Err(PlanError::Solver(format!(
+                    "graph path cycle does not close: no edge from node {last} back to node {first}"
+                )));
+            }
+            let cycle = letters.split_off(c);
+            let word = Lasso::new(letters, cycle).map_err(|e| PlanError::Solver(e.to_string()))?;
+            holds_on_lasso(formula, &word)
+        }
+    };
+    Ok(if holds {
+        f64::INFINITY
+    } else {
+        f64::NEG_INFINITY
+    })
 }
 
 /// Robustness of a grounded proposition at a robot point, as the scene defines it.

@@ -194,7 +194,9 @@ pub fn verify(scene: &Scene, spec: &Spec, trajectory: &Trajectory) -> Result<f64
         (Spec::Stl(formula), Trajectory::Metric(traj)) => {
             check::stl_robustness(scene, formula, traj)
         }
-        (Spec::Ltl(formula), Trajectory::Graph(path)) => check::ltl_robustness(formula, path),
+        (Spec::Ltl(formula), Trajectory::Graph(path)) => {
+            check::ltl_robustness(scene, formula, path)
+        }
         (Spec::Stl(_), Trajectory::Graph(_)) => Err(PlanError::BadSpec(
             "an STL spec cannot be checked on a graph path; write the City task in LTL".into(),
         )),
@@ -305,5 +307,54 @@ mod tests {
         ));
         let r = verify(&scene, &spec, &straight_line(1.0)).expect("evaluates");
         assert!((r - -0.3).abs() < 1e-12, "r = {r}");
+    }
+
+    fn line_graph() -> Scene {
+        Scene {
+            name: "line".into(),
+            domain: Domain::City,
+            bounds: [[0.0, 0.0, 0.0], [2.0, 1.0, 0.0]],
+            start: [0.0, 0.0, 0.0],
+            dt: 1.0,
+            horizon_steps: 10,
+            objects: vec![],
+            graph: Some(clarify_scene::TransitionSystem {
+                nodes: vec!["a".into(), "b".into(), "c".into()],
+                positions: vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]],
+                edges: vec![(0, 1, 1.0), (1, 2, 1.0)],
+                start: 0,
+                labels: vec![vec!["a".into()], vec!["b".into()], vec!["c".into()]],
+            }),
+        }
+    }
+
+    fn graph_path(nodes: &[usize], cycle_start: Option<usize>) -> Trajectory {
+        let names = ["a", "b", "c"];
+        Trajectory::Graph(GraphPath {
+            nodes: nodes.to_vec(),
+            names: nodes.iter().map(|&n| names[n].to_string()).collect(),
+            word: nodes.iter().map(|&n| vec![names[n].to_string()]).collect(),
+            cycle_start,
+            length: 0.0,
+        })
+    }
+
+    #[test]
+    fn ltl_paths_are_checked_on_the_scene_graph() {
+        use clarify_logic::ltl::Ltl;
+        let scene = line_graph();
+        let reach_c = Spec::Ltl(Ltl::finally(Ltl::prop("c")));
+        assert_eq!(verify(&scene, &reach_c, &graph_path(&[0, 1, 2], None)), Ok(f64::INFINITY));
+        assert_eq!(verify(&scene, &reach_c, &graph_path(&[0, 1], None)), Ok(f64::NEG_INFINITY));
+        let patrol = Spec::Ltl(Ltl::and(
+            Ltl::globally(Ltl::finally(Ltl::prop("a"))),
+            Ltl::globally(Ltl::finally(Ltl::prop("c"))),
+        ));
+        let lasso = graph_path(&[0, 1, 2, 1], Some(0));
+        assert_eq!(verify(&scene, &patrol, &lasso), Ok(f64::INFINITY));
+        let jump = graph_path(&[0, 2], None);
+        assert!(matches!(verify(&scene, &reach_c, &jump), Err(PlanError::Solver(_))));
+        let open_cycle = graph_path(&[0, 1, 2], Some(0));
+        assert!(matches!(verify(&scene, &patrol, &open_cycle), Err(PlanError::Solver(_))));
     }
 }
