@@ -173,10 +173,12 @@ impl Planner for AutomatonPlanner {
             )));
         };
         let (path, stats) = self.plan_on(ts, formula)?;
+        // The verifier reads the map's labels, which are bare landmark ids.
+        let bare = Spec::Ltl(without_at(formula));
         Plan::verified(
             self.name(),
             scene,
-            spec,
+            &bare,
             Trajectory::Graph(path),
             stats,
             started,
@@ -189,6 +191,14 @@ fn label_of(prop: &str) -> &str {
     prop.strip_prefix("at(")
         .and_then(|r| r.strip_suffix(')'))
         .unwrap_or(prop)
+}
+
+/// The formula with every `at(X)` written as the bare label `X`.
+fn without_at(f: &Ltl) -> Ltl {
+    match f {
+        Ltl::Prop(p) => Ltl::prop(label_of(p)),
+        other => other.map_children(without_at),
+    }
 }
 
 fn lift(f: &Ltl) -> Lifted {
@@ -681,6 +691,30 @@ mod tests {
         assert!(matches!(r, Err(PlanError::Infeasible { .. })), "{r:?}");
         let r = planner.plan_on(&ts, &parse("F museum").expect("formula"));
         assert!(matches!(r, Err(PlanError::BadSpec(ref m)) if m.contains("museum")), "{r:?}");
+    }
+
+    #[test]
+    fn every_city_map_plans_visit_order_patrol_and_avoid_tasks() {
+        let planner = AutomatonPlanner::new();
+        for name in clarify_scene::city::map_names() {
+            let scene = clarify_scene::city::load(name).expect("shipped map loads");
+            let ts = scene.graph.as_ref().expect("a city has a transition system");
+            let ids: Vec<&String> = ts.labels.iter().flatten().take(3).collect();
+            let (a, b, c) = (ids[0], ids[1], ids[2]);
+            for task in [
+                format!("F {a} & F at({b})"),
+                format!("(!{b} U {a}) & (!{c} U {b}) & F {c}"),
+                format!("G F {a} & G F {b}"),
+                format!("F {a} & G !{c}"),
+            ] {
+                let spec = Spec::Ltl(parse(&task).expect("formula"));
+                let plan = planner
+                    .plan(&scene, &spec, &PlanOptions::default())
+                    .unwrap_or_else(|e| panic!("{name}: {task}: {e}"));
+                assert_eq!(plan.robustness, f64::INFINITY, "{name}: {task}");
+            }
+        }
+        assert_eq!(planner.cached_translations(), 4, "one translation per lifted task");
     }
 
     #[test]
