@@ -75,7 +75,7 @@ pub enum BalError {
     /// The journal could not be written or read.
     #[error("journal {path}: {message}")]
     Journal {
-        /// File (or "<writer>").
+        /// File (or `<writer>` for a journal onto a writer).
         path: String,
         /// What went wrong, with the line where known.
         message: String,
