@@ -22,6 +22,7 @@ pub mod vocab;
 pub mod aspects;
 pub mod sketch;
 pub mod instruction;
+pub mod llm;
 pub mod lexicon;
 pub mod timing;
 pub mod constraints;
@@ -42,10 +43,13 @@ use clarify_scene::Scene;
 /// The language module a name selects for a scene: `offline` (the embedded default); other
 /// names are LLM backends from the configuration (see [`llm`]).
 pub fn language_for(scene: &Scene, name: &str) -> Result<Box<dyn LanguageModule>, LangError> {
-    match name {
-        "offline" => Ok(Box::new(OfflineLanguage::new(scene, OfflineConfig::default()))),
-        other => Err(LangError::Config(format!(
-            "unknown --language `{other}`; use `offline` or a backend named in the LLM configuration"
-        ))),
+    if name == "offline" {
+        return Ok(Box::new(OfflineLanguage::new(scene, OfflineConfig::default())));
     }
+    let backend = llm::LlmConfig::load()?.resolve(name)?;
+    let client = llm::HttpLlm::new(backend)?;
+    Ok(Box::new(llm::LlmLanguage::new(
+        vocab::Vocabulary::from_scene(scene),
+        Box::new(client),
+    )))
 }
