@@ -14,7 +14,8 @@ use std::collections::HashMap;
 
 use good_lp::{Constraint, Expression, ProblemVariables, Variable, variable};
 
-use super::nnf::{LinAtom, Node, Nnf};
+use super::geometry::Region;
+use super::nnf::{LinAtom, Nnf, Node};
 use super::{Dynamics, DynamicsKind, SpeedNorm};
 
 /// Window tolerance of the exact semantics (DESIGN §3).
@@ -124,7 +125,12 @@ pub fn dynamics_program(
                 let v: Vec<Variable> = (0..dim)
                     .map(|_| vars.add(variable().min(-vb).max(vb)))
                     .collect();
-                polygon_norm(&mut constraints, dynamics.speed_norm, &v, dynamics.max_speed);
+                polygon_norm(
+                    &mut constraints,
+                    dynamics.speed_norm,
+                    &v,
+                    dynamics.max_speed,
+                );
                 for k in 0..dim {
                     // v_{t+1} = v_t + dt·a_t;  p_{t+1} = p_t + dt·v_t (+ ½dt²·a_t exactly)
                     let mut v_next = velocity[t][k].clone();
@@ -188,6 +194,81 @@ fn coord_expr(c: Coord) -> Expression {
     }
 }
 
+/// The atom's value at sample `t` (time `time`) as an expression, and its range over the
+/// sample's reachable box.
+fn linear_value(program: &Program, a: &LinAtom, t: usize, time: f64) -> (Expression, f64, f64) {
+    let base = a.constant + a.time_coef * time;
+    let mut e = Expression::from(base);
+    let (mut lo, mut hi) = (base, base);
+    for k in 0..3 {
+        let c = a.coef[k];
+        if c == 0.0 {
+            continue;
+        }
+        let coord = program.positions[t][k];
+        let (clo, chi) = coord.range();
+        match coord {
+            Coord::Fixed(v) => e += c * v,
+            Coord::Free(var, _, _) => e.add_mul(c, var),
+        }
+        lo += (c * clo).min(c * chi);
+        hi += (c * clo).max(c * chi);
+    }
+    (e, lo, hi)
+}
+
+/// Keeps every segment `p_t p_{t+1}` out of `region` by `margin`: for each convex piece some
+/// face has both endpoints on its far side (Sun et al. 2022), which, unlike a per-sample
+/// test, also rules out cutting a corner between samples. Faces the reachable boxes already
+/// decide cost nothing.
+pub fn add_segment_avoidance(program: &mut Program, region: &Region, margin: f64) {
+    let steps = program.positions.len() - 1;
+    for piece in &region.pieces {
+        for t in 0..steps {
+            let mut open = Vec::new();
+            let mut decided = false;
+            for face in &piece.faces {
+                // Outside the face: n·p − offset ≥ margin.
+                let atom = LinAtom {
+                    coef: face.normal,
+                    time_coef: 0.0,
+                    constant: -face.offset,
+                };
+                let (ea, loa, hia) = linear_value(program, &atom, t, 0.0);
+                let (eb, lob, hib) = linear_value(program, &atom, t + 1, 0.0);
+                if loa >= margin && lob >= margin {
+                    decided = true;
+                    break;
+                }
+                if hia >= margin && hib >= margin {
+                    open.push((ea, loa, eb, lob));
+                }
+            }
+            if decided {
+                continue;
+            }
+            if open.is_empty() {
+                program.trivially_false = true;
+                return;
+            }
+            let mut any = Expression::from(0.0);
+            for (ea, loa, eb, lob) in open {
+                program.binaries += 1;
+                let z = program.vars.add(variable().binary());
+                for (e, lo) in [(ea, loa), (eb, lob)] {
+                    let big_m = (margin - lo).max(0.0);
+                    let mut lhs = e;
+                    lhs += big_m;
+                    lhs.add_mul(-big_m, z);
+                    program.constraints.push(lhs.geq(margin));
+                }
+                any += z;
+            }
+            program.constraints.push(any.geq(1.0));
+        }
+    }
+}
+
 /// Adds the formula `nnf` at sample 0 with margin `margin` to `program`.
 pub fn encode_formula(program: &mut Program, nnf: &Nnf, times: &[f64], margin: f64) {
     let mut enc = Encoder {
@@ -224,26 +305,8 @@ impl Encoder<'_> {
         }
     }
 
-    /// The atom's value as an expression at sample `t`, and its range over the bounds.
     fn atom_value(&self, a: &LinAtom, t: usize) -> (Expression, f64, f64) {
-        let base = a.constant + a.time_coef * self.times[t];
-        let mut e = Expression::from(base);
-        let (mut lo, mut hi) = (base, base);
-        for k in 0..3 {
-            let c = a.coef[k];
-            if c == 0.0 {
-                continue;
-            }
-            let coord = self.program.positions[t][k];
-            let (clo, chi) = coord.range();
-            match coord {
-                Coord::Fixed(v) => e += c * v,
-                Coord::Free(var, _, _) => e.add_mul(c, var),
-            }
-            lo += (c * clo).min(c * chi);
-            hi += (c * clo).max(c * chi);
-        }
-        (e, lo, hi)
+        linear_value(self.program, a, t, self.times[t])
     }
 
     fn fresh_binary(&mut self) -> Variable {
@@ -380,11 +443,17 @@ impl Encoder<'_> {
                 }
             }
             Node::Eventually(i, a) => {
-                let lits = self.window(i.lo, i.hi, t).map(|j| self.holds(*a, j)).collect();
+                let lits = self
+                    .window(i.lo, i.hi, t)
+                    .map(|j| self.holds(*a, j))
+                    .collect();
                 self.or(lits)
             }
             Node::Always(i, a) => {
-                let lits = self.window(i.lo, i.hi, t).map(|j| self.holds(*a, j)).collect();
+                let lits = self
+                    .window(i.lo, i.hi, t)
+                    .map(|j| self.holds(*a, j))
+                    .collect();
                 self.and(lits)
             }
             Node::Until(i, a, b) => {
@@ -404,7 +473,15 @@ impl Encoder<'_> {
 
     /// Per switch time j in the window: until, `ψ_j ∧ ⋀_{k∈[t,j]} φ_k`; release (dual),
     /// `ψ_j ∨ ⋁_{k∈[t,j]} φ_k`. The prefix over k is chained so it costs one indicator per j.
-    fn until_terms(&mut self, lo: f64, hi: f64, t: usize, a: usize, b: usize, dual: bool) -> Vec<Lit> {
+    fn until_terms(
+        &mut self,
+        lo: f64,
+        hi: f64,
+        t: usize,
+        a: usize,
+        b: usize,
+        dual: bool,
+    ) -> Vec<Lit> {
         let window = self.window(lo, hi, t);
         let mut out = Vec::with_capacity(window.len());
         let mut prefix = if dual { Lit::False } else { Lit::True };
@@ -478,7 +555,10 @@ impl Encoder<'_> {
             }
             Node::Eventually(i, a) => {
                 let a = *a;
-                let lits = self.window(i.lo, i.hi, t).map(|j| self.holds(a, j)).collect();
+                let lits = self
+                    .window(i.lo, i.hi, t)
+                    .map(|j| self.holds(a, j))
+                    .collect();
                 self.require_any(lits);
             }
             Node::Until(i, a, b) => {

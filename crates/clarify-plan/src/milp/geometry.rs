@@ -48,6 +48,29 @@ impl Polytope {
         }
     }
 
+    /// Whether the segment `a b` enters the polytope deeper than `tol` (Cyrus–Beck clipping).
+    pub fn segment_enters(&self, a: [f64; 3], b: [f64; 3], tol: f64) -> bool {
+        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for h in &self.faces {
+            let num = h.offset - tol - dot(h.normal, a);
+            let den = dot(h.normal, d);
+            if den.abs() < 1e-15 {
+                if num < 0.0 {
+                    return false;
+                }
+            } else if den > 0.0 {
+                hi = hi.min(num / den);
+            } else {
+                lo = lo.max(num / den);
+            }
+            if lo > hi {
+                return false;
+            }
+        }
+        true
+    }
+
     /// Minimum depth over the faces: the distance to the boundary from inside.
     pub fn depth(&self, p: [f64; 3]) -> f64 {
         self.faces
@@ -259,7 +282,11 @@ fn ear_clip(ring: &[[f64; 2]]) -> Result<Vec<[[f64; 2]; 3]>, MilpError> {
     while idx.len() > 3 {
         let m = idx.len();
         let ear = (0..m).find(|&k| {
-            let (a, b, c) = (ring[idx[(k + m - 1) % m]], ring[idx[k]], ring[idx[(k + 1) % m]]);
+            let (a, b, c) = (
+                ring[idx[(k + m - 1) % m]],
+                ring[idx[k]],
+                ring[idx[(k + 1) % m]],
+            );
             cross(a, b, c) > 1e-12
                 && idx
                     .iter()
@@ -272,7 +299,11 @@ fn ear_clip(ring: &[[f64; 2]]) -> Result<Vec<[[f64; 2]; 3]>, MilpError> {
                 "a polygon is self-intersecting (no ear to clip); fix its vertex order".into(),
             ));
         };
-        out.push([ring[idx[(k + m - 1) % m]], ring[idx[k]], ring[idx[(k + 1) % m]]]);
+        out.push([
+            ring[idx[(k + m - 1) % m]],
+            ring[idx[k]],
+            ring[idx[(k + 1) % m]],
+        ]);
         idx.remove(k);
     }
     out.push([ring[idx[0]], ring[idx[1]], ring[idx[2]]]);
@@ -342,7 +373,11 @@ mod tests {
             // Push along many directions to the polytope boundary and check the radius there.
             for k in 0..2000 {
                 let a = k as f64 * 0.618_034 * std::f64::consts::TAU;
-                let z = if dim == 3 { (k as f64 / 1000.0) - 1.0 } else { 0.0 };
+                let z = if dim == 3 {
+                    (k as f64 / 1000.0) - 1.0
+                } else {
+                    0.0
+                };
                 let s = (1.0 - z * z).sqrt();
                 let u = [s * a.cos(), s * a.sin(), z];
                 let t = p
@@ -354,6 +389,20 @@ mod tests {
                 assert!(t <= 1.0 + 1e-9, "dim {dim}: boundary at radius {t}");
             }
         }
+    }
+
+    #[test]
+    fn a_segment_through_a_square_enters_it_and_one_beside_it_does_not() {
+        let g = Geometry::Box {
+            center: [0.0; 3],
+            half_extents: [1.0, 1.0, 1.0],
+        };
+        let r = region_of(&g, 2, Approx::Outer).expect("box");
+        let sq = &r.pieces[0];
+        assert!(sq.segment_enters([-2.0, 0.5, 0.0], [2.0, 0.5, 0.0], 1e-6));
+        assert!(sq.segment_enters([-2.0, -1.5, 0.0], [1.5, 2.0, 0.0], 1e-6));
+        assert!(!sq.segment_enters([-2.0, 1.5, 0.0], [2.0, 1.5, 0.0], 1e-6));
+        assert!(!sq.segment_enters([-2.0, 0.0, 0.0], [-1.5, 0.0, 0.0], 1e-6));
     }
 
     #[test]

@@ -6,6 +6,7 @@
 //!   geometry  scene shapes → unions of unit-normal polytopes (inner/outer approximations)
 //!   nnf       STL → negation normal form over linear atoms, propositions grounded
 //!   encode    dynamics + big-M encoding with tight per-atom M and hard-constraint shortcuts
+//!   benchmark stlpy's reach-avoid problem, shared by the bench and bench/stlpy/
 //!   solve     back ends (CBC default, microlp, HiGHS), time limit, margin bisection
 //! ```
 //!
@@ -15,6 +16,7 @@
 //! dynamics (so it is dynamically feasible by construction) and re-verified with the exact
 //! semantics by [`Plan::verified`].
 
+pub mod benchmark;
 mod encode;
 pub mod geometry;
 pub mod nnf;
@@ -28,12 +30,17 @@ use clarify_scene::model::{KEEP_OUT_KINDS, STRUCTURE_KINDS};
 use clarify_scene::{Domain, Scene};
 use serde::{Deserialize, Serialize};
 
-use crate::planner::{MetricTrajectory, Plan, PlanError, PlanOptions, Planner, SolverStats, Trajectory};
+use crate::planner::{
+    MetricTrajectory, Plan, PlanError, PlanOptions, Planner, SolverStats, Trajectory,
+};
 
 pub use solve::Backend;
 
 /// Radius of the Unitree Go2's planning disc (robots.md §2.1).
 pub const GO2_RADIUS: f64 = 0.40;
+
+/// Clearance the Go2 plans keep beyond the disc (robots.md §2.2 asks for at least 0.1 m).
+pub const GO2_SAFETY_MARGIN: f64 = 0.10;
 
 /// How the robot point moves between samples.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -86,7 +93,7 @@ pub enum Objective {
 pub struct MilpConfig {
     /// Robot-point dynamics.
     pub dynamics: Dynamics,
-    /// Footprint radius; `avoid(o)` keeps the whole disc out of `o`.
+    /// Footprint radius plus clearance; `avoid(o)` and the hard obstacles keep this disc out.
     pub robot_radius: f64,
     /// Solver back end.
     pub backend: Backend,
@@ -94,6 +101,8 @@ pub struct MilpConfig {
     pub horizon_steps: Option<usize>,
     /// Objective.
     pub objective: Objective,
+    /// Cap on the number of MILP steps: longer horizons are planned every k-th scene step.
+    pub max_steps: Option<usize>,
     /// Object kinds that are always avoided (with the footprint) unless a goal proposition of
     /// the spec names them: on the Go2 sites, walls, pillars and every keep-out kind, the same
     /// set the execution's safety filter keeps the robot out of.
@@ -104,8 +113,8 @@ pub struct MilpConfig {
 
 impl MilpConfig {
     /// Defaults for a scene: Go2 sites plan a 2-D single integrator at 0.8 m/s (slack for the
-    /// unicycle tracker below its 1 m/s limit) with the 0.40 m disc; the Panda TCP is a 3-D
-    /// single integrator at 0.5 m/s with no footprint.
+    /// unicycle tracker below its 1 m/s limit) with the 0.40 m disc plus 0.10 m clearance; the
+    /// Panda TCP is a 3-D single integrator at 0.5 m/s with no footprint.
     pub fn for_scene(scene: &Scene) -> MilpConfig {
         let go2 = !matches!(scene.domain, Domain::Panda);
         MilpConfig {
@@ -116,14 +125,15 @@ impl MilpConfig {
                 max_accel: 1.0,
                 speed_norm: SpeedNorm::Euclidean,
             },
-            robot_radius: if go2 { GO2_RADIUS } else { 0.0 },
+            robot_radius: if go2 {
+                GO2_RADIUS + GO2_SAFETY_MARGIN
+            } else {
+                0.0
+            },
             backend: Backend::default(),
             horizon_steps: None,
-            objective: if go2 {
-                Objective::ControlL1
-            } else {
-                Objective::Feasibility
-            },
+            objective: Objective::Feasibility,
+            max_steps: if go2 { Some(20) } else { None },
             hard_avoid_kinds: if go2 {
                 STRUCTURE_KINDS
                     .iter()
@@ -164,7 +174,9 @@ pub enum MilpError {
 impl From<MilpError> for PlanError {
     fn from(e: MilpError) -> PlanError {
         match e {
-            MilpError::BadSpec(m) | MilpError::Geometry(m) => PlanError::BadSpec(format!("milp: {m}")),
+            MilpError::BadSpec(m) | MilpError::Geometry(m) => {
+                PlanError::BadSpec(format!("milp: {m}"))
+            }
             MilpError::Unsupported(m) => PlanError::Unsupported(format!("milp: {m}")),
             MilpError::Infeasible(m) => PlanError::Infeasible {
                 reason: format!("milp: {m}"),
@@ -295,17 +307,36 @@ impl Default for MilpPlanner {
     }
 }
 
-fn verified(scene: &Scene, spec: &Spec, sol: MilpSolution, started: Instant) -> Result<Plan, PlanError> {
+fn verified(
+    scene: &Scene,
+    spec: &Spec,
+    sol: MilpSolution,
+    started: Instant,
+) -> Result<Plan, PlanError> {
     let mut stats = sol.stats;
     stats.counters.insert("margin".into(), sol.margin);
-    Plan::verified(
+    let time_limited = stats.status == "time_limit";
+    let result = Plan::verified(
         "milp",
         scene,
         spec,
         Trajectory::Metric(sol.trajectory),
         stats,
         started,
-    )
+    );
+    match result {
+        // A time-limited solve may hand back a point that is not a solution at all.
+        Err(PlanError::Infeasible {
+            best_robustness, ..
+        }) if time_limited => Err(PlanError::TimedOut {
+            reason: format!(
+                "milp: the solver stopped at its time limit without a verified plan (best exact \
+                 robustness {best_robustness:?})"
+            ),
+            elapsed_s: started.elapsed().as_secs_f64(),
+        }),
+        other => other,
+    }
 }
 
 fn with_elapsed(e: PlanError, started: Instant) -> PlanError {

@@ -96,7 +96,11 @@ pub struct Grounding {
 }
 
 /// Converts `formula` to negation normal form, grounding its propositions in `scene`.
-pub fn normal_form(scene: &Scene, formula: &Formula, grounding: Grounding) -> Result<Nnf, MilpError> {
+pub fn normal_form(
+    scene: &Scene,
+    formula: &Formula,
+    grounding: Grounding,
+) -> Result<Nnf, MilpError> {
     let mut builder = Builder {
         scene,
         grounding,
@@ -284,7 +288,11 @@ impl Builder<'_> {
 
 fn sub(a: LinAtom, b: LinAtom) -> LinAtom {
     LinAtom {
-        coef: [a.coef[0] - b.coef[0], a.coef[1] - b.coef[1], a.coef[2] - b.coef[2]],
+        coef: [
+            a.coef[0] - b.coef[0],
+            a.coef[1] - b.coef[1],
+            a.coef[2] - b.coef[2],
+        ],
         time_coef: a.time_coef - b.time_coef,
         constant: a.constant - b.constant,
     }

@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-use clarify_logic::stl::{Formula, Interval};
+use clarify_logic::stl::Formula;
 use clarify_scene::Scene;
 use good_lp::{
     Expression, ResolutionError, Solution, SolutionStatus, SolverModel, Variable, WithTimeLimit,
@@ -11,7 +11,10 @@ use good_lp::{
 };
 use serde::{Deserialize, Serialize};
 
-use super::encode::{Program, axis_limit, dynamics_program, encode_formula, octagon_face};
+use super::encode::{
+    Program, add_segment_avoidance, axis_limit, dynamics_program, encode_formula, octagon_face,
+};
+use super::geometry::{Approx, Region, region_of};
 use super::nnf::{Grounding, normal_form};
 use super::{Dynamics, DynamicsKind, MilpConfig, MilpError, MilpSolution, Objective, SpeedNorm};
 use crate::planner::{MetricTrajectory, SolverStats};
@@ -88,47 +91,120 @@ pub fn solve_once(
             "dynamics of dimension {dim}; the MILP planner handles 2 or 3"
         )));
     }
-    let times: Vec<f64> = (0..=steps).map(|k| k as f64 * scene.dt).collect();
-    let encoded = with_hard_avoidance(scene, formula, &config.hard_avoid_kinds);
+    // Long horizons are planned on a coarser grid (a whole multiple of the scene's step, so
+    // interval bounds that are multiples of the scene step stay exact on the coarse samples
+    // whenever they are multiples of the coarse one; the verifier checks the samples we return
+    // either way).
+    let stride = config
+        .max_steps
+        .map_or(1, |m| steps.div_ceil(m.max(1)).max(1));
+    let dt = scene.dt * stride as f64;
+    let steps = steps.div_ceil(stride);
+    let times: Vec<f64> = (0..=steps).map(|k| k as f64 * dt).collect();
     let nnf = normal_form(
         scene,
-        &encoded,
+        formula,
         Grounding {
             dim,
             robot_radius: config.robot_radius,
         },
     )?;
-    let mut program = dynamics_program(&config.dynamics, scene.start, scene.bounds, steps, scene.dt);
-    if config.objective == Objective::ControlL1 {
-        add_control_l1(&mut program);
+    let hard = hard_regions(scene, formula, config)?;
+    // Lazy constraint generation for the static structure: solve with the obstacles that a
+    // previous solution ran into, check every segment against all of them, add the ones hit,
+    // repeat. A site has dozens of walls but a route only ever meets a few of them.
+    let mut active: Vec<usize> = Vec::new();
+    let mut rounds = 0u32;
+    loop {
+        rounds += 1;
+        let left = time_limit.saturating_sub(started.elapsed());
+        if left.is_zero() {
+            return Err(MilpError::TimedOut(format!(
+                "time limit reached after {rounds} lazy rounds ({} obstacles active)",
+                active.len()
+            )));
+        }
+        let mut program = dynamics_program(&config.dynamics, scene.start, scene.bounds, steps, dt);
+        if config.objective == Objective::ControlL1 {
+            add_control_l1(&mut program);
+        }
+        encode_formula(&mut program, &nnf, &times, margin);
+        for &i in &active {
+            add_segment_avoidance(&mut program, &hard[i].1, 0.0);
+        }
+        if program.trivially_false {
+            return Err(MilpError::Infeasible(format!(
+                "the spec cannot hold with margin {margin} inside the workspace bounds of `{}` \
+                 over {steps} steps",
+                scene.name
+            )));
+        }
+        let mut counters = BTreeMap::new();
+        counters.insert("binaries".to_string(), program.binaries as f64);
+        counters.insert("variables".to_string(), program.vars.len() as f64);
+        counters.insert("constraints".to_string(), program.constraints.len() as f64);
+        counters.insert("steps".to_string(), steps as f64);
+        counters.insert("plan_dt".to_string(), dt);
+        let controls = program.controls.clone();
+        let (values, status) = run_backend(config.backend, program, &controls, left, margin)?;
+        let trajectory = rollout(&config.dynamics, scene.start, &values, dt);
+        let hit: Vec<usize> = (0..hard.len())
+            .filter(|i| !active.contains(i) && enters(&hard[*i].1, &trajectory))
+            .collect();
+        if hit.is_empty() {
+            counters.insert("lazy_rounds".to_string(), f64::from(rounds));
+            counters.insert("obstacles_active".to_string(), active.len() as f64);
+            counters.insert(
+                "solve_ms".to_string(),
+                started.elapsed().as_secs_f64() * 1e3,
+            );
+            return Ok(MilpSolution {
+                trajectory,
+                margin,
+                stats: SolverStats {
+                    status: status.to_string(),
+                    iterations: u64::from(rounds),
+                    starts: 1,
+                    objective: None,
+                    counters,
+                },
+            });
+        }
+        active.extend(hit);
     }
-    encode_formula(&mut program, &nnf, &times, margin);
-    if program.trivially_false {
-        return Err(MilpError::Infeasible(format!(
-            "the spec cannot hold with margin {margin} inside the workspace bounds of `{}` \
-             over {steps} steps",
-            scene.name
-        )));
-    }
-    let mut counters = BTreeMap::new();
-    counters.insert("binaries".to_string(), program.binaries as f64);
-    counters.insert("variables".to_string(), program.vars.len() as f64);
-    counters.insert("constraints".to_string(), program.constraints.len() as f64);
-    counters.insert("steps".to_string(), steps as f64);
-    let controls = program.controls.clone();
-    let (values, status) = run_backend(config.backend, program, &controls, time_limit, margin)?;
-    counters.insert("solve_ms".to_string(), started.elapsed().as_secs_f64() * 1e3);
-    let trajectory = rollout(&config.dynamics, scene.start, &values, scene.dt);
-    Ok(MilpSolution {
-        trajectory,
-        margin,
-        stats: SolverStats {
-            status: status.to_string(),
-            iterations: 0,
-            starts: 1,
-            objective: None,
-            counters,
-        },
+}
+
+/// The static obstacles every plan keeps its footprint out of, inflated by the robot radius.
+fn hard_regions(
+    scene: &Scene,
+    formula: &Formula,
+    config: &MilpConfig,
+) -> Result<Vec<(String, Region)>, MilpError> {
+    // Only goal propositions exempt an object: the robot has to enter those.
+    let named: Vec<String> = formula
+        .props()
+        .into_iter()
+        .filter(|p| p.name != "avoid")
+        .flat_map(|p| p.args)
+        .collect();
+    scene
+        .objects
+        .iter()
+        .filter(|o| config.hard_avoid_kinds.contains(&o.kind) && !named.contains(&o.id))
+        .map(|o| {
+            let region = region_of(&o.geometry, config.dynamics.dim, Approx::Outer)
+                .map_err(|e| MilpError::Geometry(format!("object `{}`: {e}", o.id)))?;
+            Ok((o.id.clone(), region.inflated(config.robot_radius)))
+        })
+        .collect()
+}
+
+fn enters(region: &Region, trajectory: &MetricTrajectory) -> bool {
+    trajectory.positions.windows(2).any(|w| {
+        region
+            .pieces
+            .iter()
+            .any(|piece| piece.segment_enters(w[0], w[1], 1e-6))
     })
 }
 
@@ -140,34 +216,12 @@ fn horizon_steps(scene: &Scene, formula: &Formula, config: &MilpConfig) -> usize
     }
     let needed = formula.horizon() / scene.dt;
     if needed.is_finite() {
-        scene.horizon_steps.min((needed - 1e-9).ceil().max(1.0) as usize)
+        scene
+            .horizon_steps
+            .min((needed - 1e-9).ceil().max(1.0) as usize)
     } else {
         scene.horizon_steps
     }
-}
-
-/// Adds `G avoid(o)` for every object of a hard-avoid kind that the spec does not mention, so
-/// plans keep clear of walls and obstacles the instruction never talks about.
-fn with_hard_avoidance(scene: &Scene, formula: &Formula, kinds: &[String]) -> Formula {
-    // Only goal propositions exempt an object: the robot has to enter those.
-    let named: Vec<String> = formula
-        .props()
-        .into_iter()
-        .filter(|p| p.name != "avoid")
-        .flat_map(|p| p.args)
-        .collect();
-    let extra: Vec<Formula> = scene
-        .objects
-        .iter()
-        .filter(|o| kinds.contains(&o.kind) && !named.contains(&o.id))
-        .map(|o| Formula::Always(Interval::UNBOUNDED, Box::new(Formula::prop("avoid", &o.id))))
-        .collect();
-    if extra.is_empty() {
-        return formula.clone();
-    }
-    let mut parts = vec![formula.clone()];
-    parts.extend(extra);
-    Formula::And(parts)
 }
 
 fn add_control_l1(program: &mut Program) {
@@ -268,7 +322,12 @@ fn finish<M: SolverModel<Error = ResolutionError>>(
 
 /// Rolls the controls out through the dynamics after clamping them to the limits, so the
 /// returned samples are dynamically feasible whatever the solver's tolerances.
-pub fn rollout(dynamics: &Dynamics, start: [f64; 3], controls: &[Vec<f64>], dt: f64) -> MetricTrajectory {
+pub fn rollout(
+    dynamics: &Dynamics,
+    start: [f64; 3],
+    controls: &[Vec<f64>],
+    dt: f64,
+) -> MetricTrajectory {
     let dim = dynamics.dim;
     let mut p = start;
     let mut v = [0.0; 3];

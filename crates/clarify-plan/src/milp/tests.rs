@@ -89,7 +89,13 @@ fn reach_avoid_keeps_the_disc_out_of_the_zone() {
     ]);
     let p = plan(spec).expect("feasible around the pillar");
     for q in positions(&p) {
-        let inflated = inside(q, 3.0 - GO2_RADIUS, 3.0 - GO2_RADIUS, 6.0 + GO2_RADIUS, 6.0 + GO2_RADIUS);
+        let inflated = inside(
+            q,
+            3.0 - GO2_RADIUS,
+            3.0 - GO2_RADIUS,
+            6.0 + GO2_RADIUS,
+            6.0 + GO2_RADIUS,
+        );
         assert!(!inflated, "sample {q:?} puts the 0.40 m disc in the pillar");
     }
     let avoid = Spec::Stl(Formula::always(0.0, 30.0, Formula::prop("avoid", "pillar")));
@@ -106,8 +112,16 @@ fn a_sequence_visits_a_before_b() {
     );
     let p = plan(spec).expect("a then b fits in 30 s");
     let pos = positions(&p);
-    let first_a = pos.iter().position(|q| inside(*q, 0.5, 7.5, 2.5, 9.5)).expect("visits a");
-    assert!(pos[first_a..].iter().any(|q| inside(*q, 7.5, 7.5, 9.5, 9.5)), "b after a");
+    let first_a = pos
+        .iter()
+        .position(|q| inside(*q, 0.5, 7.5, 2.5, 9.5))
+        .expect("visits a");
+    assert!(
+        pos[first_a..]
+            .iter()
+            .any(|q| inside(*q, 7.5, 7.5, 9.5, 9.5)),
+        "b after a"
+    );
 }
 
 #[test]
@@ -122,7 +136,10 @@ fn until_holds_the_invariant_up_to_the_switch() {
     let spec = Formula::until(0.0, 20.0, left, at("a"));
     let p = plan(spec).expect("a is straight up the left strip");
     let pos = positions(&p);
-    let reach = pos.iter().position(|q| inside(*q, 0.5, 7.5, 2.5, 9.5)).expect("reaches a");
+    let reach = pos
+        .iter()
+        .position(|q| inside(*q, 0.5, 7.5, 2.5, 9.5))
+        .expect("reaches a");
     assert!(pos[..=reach].iter().all(|q| q[0] <= 3.0 + 1e-9));
 }
 
@@ -158,13 +175,19 @@ fn asking_for_the_best_margin_does_not_lower_robustness() {
 #[test]
 fn an_unknown_object_is_a_bad_spec() {
     let err = plan(Formula::eventually(0.0, 5.0, at("ghost"))).expect_err("no ghost");
-    assert!(matches!(err, PlanError::BadSpec(ref m) if m.contains("ghost")), "{err}");
+    assert!(
+        matches!(err, PlanError::BadSpec(ref m) if m.contains("ghost")),
+        "{err}"
+    );
 }
 
 #[test]
 fn a_nonlinear_predicate_is_unsupported() {
     let xy = Formula::Pred(Predicate {
-        lhs: Expr::Mul(Box::new(Expr::Var("x".into())), Box::new(Expr::Var("y".into()))),
+        lhs: Expr::Mul(
+            Box::new(Expr::Var("x".into())),
+            Box::new(Expr::Var("y".into())),
+        ),
         op: CmpOp::Ge,
         rhs: Expr::Num(1.0),
     });
@@ -179,12 +202,16 @@ fn a_negated_eventually_forbids_the_room() {
         Formula::eventually(0.0, 30.0, at("b")),
     ]);
     let p = plan(spec).expect("b without a");
-    assert!(positions(&p).iter().all(|q| !inside(*q, 0.5, 7.5, 2.5, 9.5)));
+    assert!(
+        positions(&p)
+            .iter()
+            .all(|q| !inside(*q, 0.5, 7.5, 2.5, 9.5))
+    );
 }
 
 #[test]
 fn the_stlpy_reach_avoid_benchmark_solves_at_t10() {
-    let (scene, spec, config) = stlpy_reach_avoid(10);
+    let (scene, spec, config) = super::benchmark::stlpy_reach_avoid(10);
     let options = PlanOptions {
         margin: 0.1,
         ..PlanOptions::default()
@@ -209,45 +236,4 @@ fn the_pure_rust_back_end_plans_the_same_reach() {
         )
         .expect("microlp solves it");
     assert!(p.robustness >= 0.0);
-}
-
-/// stlpy's `ReachAvoid((7,8,8,9), (3,5,4,6), T)` with `DoubleIntegrator(2)` (forward Euler,
-/// dt = 1), x0 = (1, 2), |u| ≤ 0.5, |v| ≤ 1, positions in [0, 10]².
-pub(crate) fn stlpy_reach_avoid(t: usize) -> (Scene, Formula, MilpConfig) {
-    let scene = Scene {
-        name: "stlpy_reach_avoid".into(),
-        domain: Domain::School,
-        bounds: [[0.0, 0.0, 0.0], [10.0, 10.0, 0.0]],
-        start: [1.0, 2.0, 0.0],
-        dt: 1.0,
-        horizon_steps: t,
-        objects: vec![
-            square("goal", "region", 7.0, 8.0, 8.0, 9.0),
-            square("obstacle", "hazard", 3.0, 4.0, 5.0, 6.0),
-        ],
-        graph: None,
-    };
-    let horizon = t as f64;
-    let spec = Formula::and(vec![
-        Formula::always(0.0, horizon, Formula::prop("avoid", "obstacle")),
-        Formula::eventually(0.0, horizon, at("goal")),
-    ]);
-    let config = MilpConfig {
-        dynamics: Dynamics {
-            kind: DynamicsKind::DoubleIntegrator {
-                forward_euler: true,
-            },
-            dim: 2,
-            max_speed: 1.0,
-            max_accel: 0.5,
-            speed_norm: SpeedNorm::Box,
-        },
-        robot_radius: 0.0,
-        backend: Backend::default(),
-        horizon_steps: None,
-        objective: Objective::Feasibility,
-        hard_avoid_kinds: vec![],
-        bisection_tolerance: 0.01,
-    };
-    (scene, spec, config)
 }

@@ -180,7 +180,12 @@ impl CbfFilter {
 
     /// Rotates the nominal look-ahead velocity towards the closest obstacle's tangent when it
     /// heads into that obstacle within the circulation range.
-    fn circulate(&mut self, s: State, nominal: Input, barriers: &[(usize, f64, [f64; 2])]) -> (Input, bool) {
+    fn circulate(
+        &mut self,
+        s: State,
+        nominal: Input,
+        barriers: &[(usize, f64, [f64; 2])],
+    ) -> (Input, bool) {
         let c = self.config;
         let closest = barriers
             .iter()

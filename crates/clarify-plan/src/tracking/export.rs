@@ -58,7 +58,8 @@ pub struct Units {
 }
 
 /// The frame description every export carries.
-pub const FRAME: &str = "scene world frame: x, y on the floor, z up (REP 103 axes), origin at the scene origin";
+pub const FRAME: &str =
+    "scene world frame: x, y on the floor, z up (REP 103 axes), origin at the scene origin";
 
 impl ExportHeader {
     /// A header for `scene` and `spec` with the standard frame and units.
@@ -174,7 +175,12 @@ mod tests {
     fn l_path() -> MetricTrajectory {
         MetricTrajectory {
             times: vec![0.0, 1.0, 2.0, 3.0],
-            positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+            positions: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [1.0, 1.0, 0.0],
+            ],
             configurations: vec![],
         }
     }
@@ -194,11 +200,21 @@ mod tests {
         let h = ExportHeader::new("school", "F[0,10] at(lobby)", 0.3, "plan");
         let csv = to_csv(&h, &plan_waypoints(&l_path()));
         let lines: Vec<&str> = csv.lines().collect();
-        assert!(lines.iter().any(|l| l.starts_with("# frame: scene world frame")));
+        assert!(
+            lines
+                .iter()
+                .any(|l| l.starts_with("# frame: scene world frame"))
+        );
         assert!(lines.iter().any(|l| l.starts_with("# units: t [s")));
-        let header = lines.iter().position(|l| *l == "t,x,y,z,yaw,speed").expect("header row");
+        let header = lines
+            .iter()
+            .position(|l| *l == "t,x,y,z,yaw,speed")
+            .expect("header row");
         assert_eq!(lines.len() - header - 1, 4);
-        assert_eq!(lines[header + 2], "1.000,1.0000,0.0000,0.0000,1.5708,1.0000");
+        assert_eq!(
+            lines[header + 2],
+            "1.000,1.0000,0.0000,0.0000,1.5708,1.0000"
+        );
     }
 
     #[test]

@@ -172,7 +172,8 @@ pub fn execute(
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let gauss = |sd: f64| Normal::new(0.0, sd.max(0.0)).ok();
     let (speed_noise, turn_noise) = (gauss(options.speed_noise), gauss(options.turn_noise));
-    let heading0 = reference.initial_heading() + gauss(options.heading_noise).map_or(0.0, |n| n.sample(&mut rng));
+    let heading0 = reference.initial_heading()
+        + gauss(options.heading_noise).map_or(0.0, |n| n.sample(&mut rng));
     let p0 = plan.positions[0];
     let mut state = State {
         x: p0[0],
@@ -208,8 +209,21 @@ pub fn execute(
         }
         state = state.step(applied, dt);
         last = filtered.input;
-        run.step(state, applied, &obstacles, t + dt, reference.at(t + dt), t + dt <= end);
-        run.timing(mpc_us, cbf_us, filtered.active > 0, filtered.circulating, nominal.is_none() || !filtered.solved);
+        run.step(
+            state,
+            applied,
+            &obstacles,
+            t + dt,
+            reference.at(t + dt),
+            t + dt <= end,
+        );
+        run.timing(
+            mpc_us,
+            cbf_us,
+            filtered.active > 0,
+            filtered.circulating,
+            nominal.is_none() || !filtered.solved,
+        );
         let goal = reference.at(end);
         if t + dt >= end && dist(state.position(), goal) < 0.05 {
             break;
@@ -236,7 +250,9 @@ fn check_plan(plan: &MetricTrajectory) -> Result<(), TrackingError> {
         )));
     }
     if plan.times.windows(2).any(|w| !(w[1] > w[0])) {
-        return Err(TrackingError::Plan("sample times must be strictly increasing".into()));
+        return Err(TrackingError::Plan(
+            "sample times must be strictly increasing".into(),
+        ));
     }
     Ok(())
 }
@@ -342,7 +358,15 @@ impl Recorder {
         }
     }
 
-    fn step(&mut self, s: State, u: Input, obstacles: &[Obstacle], t: f64, reference: [f64; 2], tracking: bool) {
+    fn step(
+        &mut self,
+        s: State,
+        u: Input,
+        obstacles: &[Obstacle],
+        t: f64,
+        reference: [f64; 2],
+        tracking: bool,
+    ) {
         self.times.push(t);
         self.positions.push([s.x, s.y, 0.0]);
         self.headings.push(s.theta);
@@ -370,7 +394,13 @@ impl Recorder {
     }
 
     fn report(&self, goal: [f64; 2], robustness: f64, started: Instant) -> ExecutionReport {
-        let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+        let mean = |v: &[f64]| {
+            if v.is_empty() {
+                0.0
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
         let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
         let last = self.positions[self.positions.len() - 1];
         ExecutionReport {
@@ -394,3 +424,6 @@ impl Recorder {
         }
     }
 }
+
+#[cfg(test)]
+mod tests;

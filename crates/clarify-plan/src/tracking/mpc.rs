@@ -109,7 +109,9 @@ impl Mpc {
         self.previous = Some((states, inputs));
         Some(Input {
             v: first.v.clamp(self.config.v_min, self.config.v_max),
-            omega: first.omega.clamp(-self.config.omega_max, self.config.omega_max),
+            omega: first
+                .omega
+                .clamp(-self.config.omega_max, self.config.omega_max),
         })
     }
 
@@ -144,7 +146,13 @@ impl Mpc {
         reference: &[[f64; 2]],
         xs: &[State],
         us: &[Input],
-    ) -> (CscMatrix<f64>, Vec<f64>, CscMatrix<f64>, Vec<f64>, Vec<SupportedConeT<f64>>) {
+    ) -> (
+        CscMatrix<f64>,
+        Vec<f64>,
+        CscMatrix<f64>,
+        Vec<f64>,
+        Vec<SupportedConeT<f64>>,
+    ) {
         let c = &self.config;
         let n = c.horizon;
         let dt = c.dt;
@@ -156,7 +164,11 @@ impl Mpc {
         let (mut pi, mut pj, mut pv) = (Vec::new(), Vec::new(), Vec::new());
         let mut q = vec![0.0; nz];
         for k in 0..n {
-            let w = if k + 1 == n { c.q_position + c.q_terminal } else { c.q_position };
+            let w = if k + 1 == n {
+                c.q_position + c.q_terminal
+            } else {
+                c.q_position
+            };
             for j in 0..2 {
                 pi.push(xi(k, j));
                 pj.push(xi(k, j));
@@ -201,8 +213,16 @@ impl Mpc {
             let (xb, ub) = (xs[k], us[k]);
             let (s, co) = xb.theta.sin_cos();
             // f(x̄, ū) by Euler, consistent with the Jacobians below.
-            let f = [xb.x + dt * ub.v * co, xb.y + dt * ub.v * s, xb.theta + dt * ub.omega];
-            let a_mat = [[1.0, 0.0, -dt * ub.v * s], [0.0, 1.0, dt * ub.v * co], [0.0, 0.0, 1.0]];
+            let f = [
+                xb.x + dt * ub.v * co,
+                xb.y + dt * ub.v * s,
+                xb.theta + dt * ub.omega,
+            ];
+            let a_mat = [
+                [1.0, 0.0, -dt * ub.v * s],
+                [0.0, 1.0, dt * ub.v * co],
+                [0.0, 0.0, 1.0],
+            ];
             let b_mat = [[dt * co, 0.0], [dt * s, 0.0], [0.0, dt]];
             let xbar = [xb.x, xb.y, xb.theta];
             let x_now = [state.x, state.y, state.theta];

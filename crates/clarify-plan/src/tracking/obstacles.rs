@@ -97,7 +97,8 @@ pub fn keep_out_set(scene: &Scene, formula: &Formula) -> Result<Vec<Obstacle>, T
     let mut out = Vec::new();
     for o in &scene.objects {
         let kind = o.kind.as_str();
-        let guarded = STRUCTURE_KINDS.contains(&kind) || KEEP_OUT_KINDS.contains(&kind) || kind == "obstacle";
+        let guarded =
+            STRUCTURE_KINDS.contains(&kind) || KEEP_OUT_KINDS.contains(&kind) || kind == "obstacle";
         let named_avoid = formula
             .props()
             .iter()
