@@ -2,8 +2,35 @@
 
 use std::collections::BTreeMap;
 
+/// Lower-case words the STL/LTL parsers read as operators or constants; an id equal to one
+/// gets a `_place` suffix so it stays a proposition.
+pub const RESERVED_WORDS: [&str; 21] = [
+    "not",
+    "and",
+    "or",
+    "implies",
+    "iff",
+    "next",
+    "eventually",
+    "always",
+    "until",
+    "release",
+    "wuntil",
+    "unless",
+    "true",
+    "tt",
+    "false",
+    "ff",
+    "alw",
+    "globally",
+    "ev",
+    "finally",
+    "inf",
+];
+
 /// Lower-snake-case form of a display name: ASCII letters and digits kept, runs of anything
-/// else become one `_`; a leading digit gets an `l_` prefix so the id is a valid identifier.
+/// else become one `_`; a leading digit gets an `l_` prefix and a reserved word a `_place`
+/// suffix, so the id is a valid proposition in both logics.
 pub fn snake_case(name: &str) -> String {
     let mut out = String::new();
     for ch in name.chars() {
@@ -17,6 +44,7 @@ pub fn snake_case(name: &str) -> String {
     match trimmed.chars().next() {
         None => "unnamed".to_string(),
         Some(c) if c.is_ascii_digit() => format!("l_{trimmed}"),
+        Some(_) if RESERVED_WORDS.contains(&trimmed.as_str()) => format!("{trimmed}_place"),
         Some(_) => trimmed,
     }
 }
@@ -59,6 +87,7 @@ mod tests {
         assert_eq!(snake_case("7-Eleven"), "l_7_eleven");
         assert_eq!(snake_case("Café  d'Or!"), "caf_d_or");
         assert_eq!(snake_case("***"), "unnamed");
+        assert_eq!(snake_case("Always"), "always_place");
     }
 
     #[test]
