@@ -29,7 +29,9 @@ const DH: [(f64, f64, f64); 8] = [
 pub const TCP_OFFSET: f64 = 0.1034;
 
 /// Joint position lower limits (rad), Panda datasheet.
-pub const Q_MIN: [f64; DOF] = [-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973];
+pub const Q_MIN: [f64; DOF] = [
+    -2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973,
+];
 /// Joint position upper limits (rad), Panda datasheet.
 pub const Q_MAX: [f64; DOF] = [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973];
 /// Joint velocity limits (rad/s), Panda datasheet.
@@ -198,9 +200,17 @@ mod tests {
             base: Pose::at([0.0; 3]),
         };
         let f = kin.frames(&READY);
-        assert!(close(f.flange.p, [0.3069, 0.0, 0.5903], 5e-4), "{:?}", f.flange.p);
+        assert!(
+            close(f.flange.p, [0.3069, 0.0, 0.5903], 5e-4),
+            "{:?}",
+            f.flange.p
+        );
         assert!(close(f.flange.z_axis(), [0.0, 0.0, -1.0], 1e-9));
-        assert!(close(f.tcp, [0.3069, 0.0, 0.5903 - TCP_OFFSET], 5e-4), "{:?}", f.tcp);
+        assert!(
+            close(f.tcp, [0.3069, 0.0, 0.5903 - TCP_OFFSET], 5e-4),
+            "{:?}",
+            f.tcp
+        );
     }
 
     #[test]
@@ -209,7 +219,11 @@ mod tests {
             base: Pose::at([0.0; 3]),
         };
         let f = kin.frames(&[0.0; DOF]);
-        assert!(close(f.flange.p, [0.088, 0.0, 0.926], 1e-9), "{:?}", f.flange.p);
+        assert!(
+            close(f.flange.p, [0.088, 0.0, 0.926], 1e-9),
+            "{:?}",
+            f.flange.p
+        );
         assert!(close(f.flange.z_axis(), [0.0, 0.0, -1.0], 1e-9));
     }
 

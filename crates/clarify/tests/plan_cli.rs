@@ -25,7 +25,11 @@ fn a_reachable_panda_goal_plans_with_the_gradient_planner_as_json() {
         .args(["plan", "--scene", "panda:1", "--spec", &spec, "--json"])
         .output()
         .expect("runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v = json_of(&out.stdout);
     assert_eq!(v["feasible"], true);
     assert_eq!(v["planner"], "gradient");
@@ -34,7 +38,11 @@ fn a_reachable_panda_goal_plans_with_the_gradient_planner_as_json() {
     let traj = v["trajectory"].as_array().expect("trajectory array");
     assert_eq!(traj.len(), 65);
     assert_eq!(traj[0]["q"].as_array().map(Vec::len), Some(7));
-    assert!(traj[64]["t"].as_f64().is_some_and(|t| (t - 3.2).abs() < 1e-9));
+    assert!(
+        traj[64]["t"]
+            .as_f64()
+            .is_some_and(|t| (t - 3.2).abs() < 1e-9)
+    );
 }
 
 #[test]
@@ -59,10 +67,23 @@ fn text_output_and_svg_drawing_show_the_plan() {
 fn two_goals_at_once_are_reported_infeasible_not_as_an_error() {
     let spec = format!("F[0,3] (reach({}) & reach({}))", goal(3, 0), goal(3, 1));
     let out = clarify()
-        .args(["plan", "--scene", "panda:3", "--spec", &spec, "--json", "--time-limit", "3"])
+        .args([
+            "plan",
+            "--scene",
+            "panda:3",
+            "--spec",
+            &spec,
+            "--json",
+            "--time-limit",
+            "3",
+        ])
         .output()
         .expect("runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v = json_of(&out.stdout);
     assert_eq!(v["feasible"], false);
     assert_eq!(v["trajectory"], serde_json::json!([]));
@@ -72,7 +93,13 @@ fn two_goals_at_once_are_reported_infeasible_not_as_an_error() {
 #[test]
 fn an_unknown_object_is_bad_input() {
     clarify()
-        .args(["plan", "--scene", "panda:1", "--spec", "F[0,3] reach(unicorn)"])
+        .args([
+            "plan",
+            "--scene",
+            "panda:1",
+            "--spec",
+            "F[0,3] reach(unicorn)",
+        ])
         .assert()
         .code(2)
         .stderr(predicate::str::contains("unicorn"));
@@ -90,7 +117,15 @@ fn a_malformed_formula_is_bad_input_naming_the_spec() {
 #[test]
 fn an_unknown_planner_is_bad_input() {
     clarify()
-        .args(["plan", "--scene", "panda:1", "--spec", "true", "--planner", "simplex"])
+        .args([
+            "plan",
+            "--scene",
+            "panda:1",
+            "--spec",
+            "true",
+            "--planner",
+            "simplex",
+        ])
         .assert()
         .code(2)
         .stderr(predicate::str::contains("simplex"));
@@ -99,7 +134,15 @@ fn an_unknown_planner_is_bad_input() {
 #[test]
 fn the_gradient_planner_refuses_a_go2_site() {
     clarify()
-        .args(["plan", "--scene", "school", "--spec", "true", "--planner", "gradient"])
+        .args([
+            "plan",
+            "--scene",
+            "school",
+            "--spec",
+            "true",
+            "--planner",
+            "gradient",
+        ])
         .assert()
         .code(2)
         .stderr(predicate::str::contains("Panda"));
@@ -113,4 +156,23 @@ fn execute_is_refused_outside_the_go2_sites() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("--execute"));
+}
+
+#[test]
+fn a_city_visit_plans_on_the_landmark_graph_with_infinite_robustness() {
+    let scene = clarify_scene::load("city:boston").expect("city map loads");
+    let spec = format!("F {}", scene.goal_ids()[0]);
+    let out = clarify()
+        .args(["plan", "--scene", "city:boston", "--spec", &spec, "--json"])
+        .output()
+        .expect("runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v = json_of(&out.stdout);
+    assert_eq!(v["planner"], "automaton");
+    assert_eq!(v["robustness"], "inf");
+    assert!(!v["trajectory"].as_array().expect("path").is_empty());
 }

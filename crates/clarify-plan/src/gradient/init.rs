@@ -254,7 +254,11 @@ fn interpolate(waypoints: &[(usize, [f64; DOF])], t: usize) -> [f64; DOF] {
 
 /// Damped-least-squares IK for a TCP position with the flange axis pointing down, from `seed`,
 /// clamped to the joint limits; returns the best configuration found.
-pub(crate) fn hand_down_ik(kin: &PandaKinematics, target: [f64; 3], seed: [f64; DOF]) -> [f64; DOF] {
+pub(crate) fn hand_down_ik(
+    kin: &PandaKinematics,
+    target: [f64; 3],
+    seed: [f64; DOF],
+) -> [f64; DOF] {
     let mut q = seed;
     for _ in 0..60 {
         let f = kin.frames(&q);
@@ -367,7 +371,10 @@ mod tests {
         let target = [0.5, -0.2, 0.66];
         let q = hand_down_ik(&kin, target, READY);
         let f = kin.frames(&q);
-        let err: f64 = (0..3).map(|k| (f.tcp[k] - target[k]).powi(2)).sum::<f64>().sqrt();
+        let err: f64 = (0..3)
+            .map(|k| (f.tcp[k] - target[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
         assert!(err < 1e-3, "TCP error {err}");
         assert!(f.flange.z_axis()[2] < -0.99);
     }

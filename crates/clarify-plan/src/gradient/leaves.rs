@@ -45,7 +45,8 @@ impl LeafModel {
     pub(crate) fn eval(&self, signals: &[f64; SIGNALS]) -> (f64, [f64; SIGNALS]) {
         match self {
             LeafModel::Region { sign, geometry } => {
-                let (d, g) = signed_distance_gradient(geometry, [signals[0], signals[1], signals[2]]);
+                let (d, g) =
+                    signed_distance_gradient(geometry, [signals[0], signals[1], signals[2]]);
                 let mut grad = [0.0; SIGNALS];
                 for k in 0..3 {
                     grad[k] = sign * g[k];
@@ -185,18 +186,15 @@ pub(crate) fn signed_distance_gradient(geometry: &Geometry, p: [f64; 3]) -> (f64
             center,
             half_extents,
         } => {
-            let side: [f64; 3] = std::array::from_fn(|k| {
-                if p[k] >= center[k] { 1.0 } else { -1.0 }
-            });
+            let side: [f64; 3] =
+                std::array::from_fn(|k| if p[k] >= center[k] { 1.0 } else { -1.0 });
             let q: [f64; 3] = std::array::from_fn(|k| (p[k] - center[k]).abs() - half_extents[k]);
             let out = q.map(|v| v.max(0.0));
             let outside = (out[0] * out[0] + out[1] * out[1] + out[2] * out[2]).sqrt();
             if outside > 0.0 {
                 (outside, std::array::from_fn(|k| side[k] * out[k] / outside))
             } else {
-                let k = (0..3)
-                    .max_by(|&a, &b| q[a].total_cmp(&q[b]))
-                    .unwrap_or(0);
+                let k = (0..3).max_by(|&a, &b| q[a].total_cmp(&q[b])).unwrap_or(0);
                 let mut g = [0.0; 3];
                 g[k] = side[k];
                 (q[k], g)

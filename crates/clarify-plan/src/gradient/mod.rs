@@ -80,7 +80,12 @@ impl GradientPlanner {
         GradientPlanner { config }
     }
 
-    fn objective(&self, scene: &Scene, formula: &Formula, margin: f64) -> Result<Objective, PlanError> {
+    fn objective(
+        &self,
+        scene: &Scene,
+        formula: &Formula,
+        margin: f64,
+    ) -> Result<Objective, PlanError> {
         if scene.dt <= 0.0 || scene.horizon_steps == 0 {
             return Err(PlanError::BadSpec(format!(
                 "scene `{}` has dt {} and horizon {}; both must be positive",
@@ -147,8 +152,7 @@ impl GradientPlanner {
             }
             let eval = objective.evaluate(&w);
             used += 1;
-            let better = eval.admissible
-                && best.as_ref().is_none_or(|(_, b)| eval.exact > b.exact);
+            let better = eval.admissible && best.as_ref().is_none_or(|(_, b)| eval.exact > b.exact);
             let done = eval.admissible && eval.exact >= options.margin && !options.best_margin;
             let step = eval.gradient.clone();
             if better {
@@ -183,8 +187,7 @@ impl Planner for GradientPlanner {
         if scene.domain != Domain::Panda {
             return Err(PlanError::Unsupported(format!(
                 "the gradient planner plans for the Panda arm; scene `{}` is a {:?} scene (use milp or automaton)",
-                scene.name,
-                scene.domain
+                scene.name, scene.domain
             )));
         }
         let Spec::Stl(formula) = spec else {
@@ -195,7 +198,10 @@ impl Planner for GradientPlanner {
         };
         let objective = self.objective(scene, formula, options.margin)?;
         let starts = options.starts.unwrap_or(self.config.starts).max(1);
-        let iterations = options.max_iterations.unwrap_or(self.config.iterations).max(1);
+        let iterations = options
+            .max_iterations
+            .unwrap_or(self.config.iterations)
+            .max(1);
         let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
         let mut best: Option<(Vec<f64>, Evaluation)> = None;
         let mut stats = SolverStats::default();
@@ -211,7 +217,9 @@ impl Planner for GradientPlanner {
                 }
             }
             timed_out = run.timed_out;
-            let reached = best.as_ref().is_some_and(|(_, b)| b.exact >= options.margin);
+            let reached = best
+                .as_ref()
+                .is_some_and(|(_, b)| b.exact >= options.margin);
             if timed_out || (reached && !options.best_margin) {
                 break;
             }
@@ -325,7 +333,9 @@ fn start_configuration(kin: &PandaKinematics, start: [f64; 3]) -> Result<[f64; D
             a[r][r] += 1e-4;
         }
         let y = solve3(a, e).ok_or_else(|| {
-            PlanError::BadSpec(format!("start position {start:?} is at a singular configuration"))
+            PlanError::BadSpec(format!(
+                "start position {start:?} is at a singular configuration"
+            ))
         })?;
         for k in 0..DOF {
             q[k] += (0..3).map(|r| j[r][k] * y[r]).sum::<f64>();

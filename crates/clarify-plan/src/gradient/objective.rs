@@ -83,15 +83,60 @@ enum Place {
 }
 
 const BODY: [BodyPoint; 9] = [
-    BodyPoint { link: 2, table_gap: 0.06, radius: 0.06, place: Place::Between(2, 3) },
-    BodyPoint { link: 3, table_gap: 0.06, radius: 0.06, place: Place::Joint(3) },
-    BodyPoint { link: 4, table_gap: 0.06, radius: 0.06, place: Place::Joint(4) },
-    BodyPoint { link: 4, table_gap: 0.06, radius: 0.06, place: Place::Between(4, 5) },
-    BodyPoint { link: 5, table_gap: 0.06, radius: 0.06, place: Place::Joint(5) },
-    BodyPoint { link: 7, table_gap: 0.06, radius: 0.06, place: Place::Joint(7) },
-    BodyPoint { link: 7, table_gap: 0.08, radius: 0.05, place: Place::Flange },
-    BodyPoint { link: 7, table_gap: 0.04, radius: 0.04, place: Place::Hand },
-    BodyPoint { link: 7, table_gap: 0.005, radius: 0.0, place: Place::Tcp },
+    BodyPoint {
+        link: 2,
+        table_gap: 0.06,
+        radius: 0.06,
+        place: Place::Between(2, 3),
+    },
+    BodyPoint {
+        link: 3,
+        table_gap: 0.06,
+        radius: 0.06,
+        place: Place::Joint(3),
+    },
+    BodyPoint {
+        link: 4,
+        table_gap: 0.06,
+        radius: 0.06,
+        place: Place::Joint(4),
+    },
+    BodyPoint {
+        link: 4,
+        table_gap: 0.06,
+        radius: 0.06,
+        place: Place::Between(4, 5),
+    },
+    BodyPoint {
+        link: 5,
+        table_gap: 0.06,
+        radius: 0.06,
+        place: Place::Joint(5),
+    },
+    BodyPoint {
+        link: 7,
+        table_gap: 0.06,
+        radius: 0.06,
+        place: Place::Joint(7),
+    },
+    BodyPoint {
+        link: 7,
+        table_gap: 0.08,
+        radius: 0.05,
+        place: Place::Flange,
+    },
+    BodyPoint {
+        link: 7,
+        table_gap: 0.04,
+        radius: 0.04,
+        place: Place::Hand,
+    },
+    BodyPoint {
+        link: 7,
+        table_gap: 0.005,
+        radius: 0.0,
+        place: Place::Tcp,
+    },
 ];
 
 impl Place {
@@ -418,7 +463,9 @@ mod tests {
     fn loss_gradient_matches_finite_differences_end_to_end() {
         let obj = objective();
         let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let w: Vec<f64> = (0..obj.steps * DOF).map(|_| rng.gen_range(-1.5..1.5)).collect();
+        let w: Vec<f64> = (0..obj.steps * DOF)
+            .map(|_| rng.gen_range(-1.5..1.5))
+            .collect();
         let eval = obj.evaluate(&w);
         assert!(eval.loss > 0.0);
         let h = 1e-6;

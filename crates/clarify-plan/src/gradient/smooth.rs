@@ -28,9 +28,22 @@ enum Node {
     And(Vec<usize>),
     Or(Vec<usize>),
     Next(usize),
-    Eventually { lo: usize, hi: usize, arg: usize },
-    Always { lo: usize, hi: usize, arg: usize },
-    Until { lo: usize, hi: usize, lhs: usize, rhs: usize },
+    Eventually {
+        lo: usize,
+        hi: usize,
+        arg: usize,
+    },
+    Always {
+        lo: usize,
+        hi: usize,
+        arg: usize,
+    },
+    Until {
+        lo: usize,
+        hi: usize,
+        lhs: usize,
+        rhs: usize,
+    },
 }
 
 /// A formula flattened into nodes in post-order (children before parents) over `n` samples
@@ -235,7 +248,11 @@ impl Compiled {
                 }
             }
             Node::And(kids) | Node::Or(kids) => {
-                let sign = if matches!(self.nodes[id], Node::And(_)) { -1.0 } else { 1.0 };
+                let sign = if matches!(self.nodes[id], Node::And(_)) {
+                    -1.0
+                } else {
+                    1.0
+                };
                 for i in 0..n {
                     if g[i] == 0.0 {
                         continue;
@@ -252,7 +269,11 @@ impl Compiled {
                 }
             }
             Node::Eventually { lo, hi, arg } | Node::Always { lo, hi, arg } => {
-                let sign = if matches!(self.nodes[id], Node::Always { .. }) { -1.0 } else { 1.0 };
+                let sign = if matches!(self.nodes[id], Node::Always { .. }) {
+                    -1.0
+                } else {
+                    1.0
+                };
                 for i in 0..n {
                     if g[i] == 0.0 {
                         continue;
@@ -385,15 +406,27 @@ mod tests {
         });
         vec![
             Formula::eventually(0.1, 0.4, prop("a")),
-            Formula::always(0.0, 0.3, Formula::or(vec![prop("a"), Formula::not(prop("b"))])),
+            Formula::always(
+                0.0,
+                0.3,
+                Formula::or(vec![prop("a"), Formula::not(prop("b"))]),
+            ),
             Formula::until(0.0, 0.6, Formula::not(prop("a")), prop("b")),
-            Formula::until(0.1, 0.3, prop("a"), Formula::and(vec![prop("b"), x_lt.clone()])),
+            Formula::until(
+                0.1,
+                0.3,
+                prop("a"),
+                Formula::and(vec![prop("b"), x_lt.clone()]),
+            ),
             Formula::eventually(
                 0.0,
                 0.5,
                 Formula::and(vec![prop("a"), Formula::eventually(0.0, 0.2, prop("b"))]),
             ),
-            Formula::Implies(Box::new(prop("a")), Box::new(Formula::Next(Box::new(prop("b"))))),
+            Formula::Implies(
+                Box::new(prop("a")),
+                Box::new(Formula::Next(Box::new(prop("b")))),
+            ),
             Formula::Iff(Box::new(prop("a")), Box::new(x_lt)),
         ]
     }

@@ -61,7 +61,11 @@ fn assert_verified(scene: &Scene, formula: Formula) -> Plan {
     let plan = GradientPlanner::default()
         .plan(scene, &spec, &PlanOptions::default())
         .unwrap_or_else(|e| panic!("expected a plan: {e}"));
-    assert!(plan.robustness >= PlanOptions::default().margin, "{}", plan.robustness);
+    assert!(
+        plan.robustness >= PlanOptions::default().margin,
+        "{}",
+        plan.robustness
+    );
     let again = verify(scene, &spec, &plan.trajectory).expect("verifies");
     assert_eq!(again, plan.robustness);
     let Trajectory::Metric(traj) = &plan.trajectory else {
@@ -111,7 +115,10 @@ fn a_sequence_visits_the_goals_in_order() {
     let formula = Formula::eventually(
         0.0,
         3.2,
-        Formula::and(vec![reach("red_cube"), Formula::eventually(0.0, 3.2, reach("blue_cube"))]),
+        Formula::and(vec![
+            reach("red_cube"),
+            Formula::eventually(0.0, 3.2, reach("blue_cube")),
+        ]),
     );
     assert_verified(&scene, formula);
 }
@@ -120,7 +127,12 @@ fn a_sequence_visits_the_goals_in_order() {
 fn an_until_holds_off_one_goal_until_the_other_is_reached() {
     let scene = table_scene([0.3, -0.5, 1.0]);
     let formula = Formula::and(vec![
-        Formula::until(0.0, 3.2, Formula::not(reach("blue_cube")), reach("red_cube")),
+        Formula::until(
+            0.0,
+            3.2,
+            Formula::not(reach("blue_cube")),
+            reach("red_cube"),
+        ),
         Formula::eventually(0.0, 3.2, reach("blue_cube")),
     ]);
     assert_verified(&scene, formula);
@@ -152,10 +164,7 @@ fn equal_seeds_give_equal_plans() {
 
 /// Generated tasks as the benchmark draws them: a `panda:SEED` scene and a TeLoGraF template
 /// grounded on distinct random goals and obstacles of that scene.
-pub(crate) fn generated_task(
-    family: clarify_logic::templates::Family,
-    seed: u64,
-) -> (Scene, Spec) {
+pub(crate) fn generated_task(family: clarify_logic::templates::Family, seed: u64) -> (Scene, Spec) {
     use clarify_logic::templates::{TemplateConfig, ground_stl, sample_stl, stl_slots};
     use rand::seq::SliceRandom;
     let scene = clarify_scene::panda::generate(seed).expect("panda scene generates");
@@ -182,7 +191,10 @@ pub(crate) fn generated_task(
 #[ignore = "measurement: about a minute in release"]
 fn generated_tasks_are_mostly_solved() {
     use clarify_logic::templates::Family;
-    let n: u64 = std::env::var("CLARIFY_TASKS").ok().and_then(|v| v.parse().ok()).unwrap_or(40);
+    let n: u64 = std::env::var("CLARIFY_TASKS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(40);
     let mut total = (0, 0);
     let families: Vec<Family> = match std::env::var("CLARIFY_FAMILIES") {
         Ok(v) => v.split(',').filter_map(|f| f.parse().ok()).collect(),
@@ -194,7 +206,8 @@ fn generated_tasks_are_mostly_solved() {
         for seed in 0..n {
             let (scene, spec) = generated_task(family, seed);
             let t = Instant::now();
-            let result = GradientPlanner::new(env_config()).plan(&scene, &spec, &PlanOptions::default());
+            let result =
+                GradientPlanner::new(env_config()).plan(&scene, &spec, &PlanOptions::default());
             times.push(t.elapsed().as_secs_f64());
             match result {
                 Ok(_) => solved += 1,
@@ -212,9 +225,13 @@ fn generated_tasks_are_mostly_solved() {
         total.0 += solved;
         total.1 += n;
     }
-    assert!(total.0 as f64 >= 0.95 * total.1 as f64, "solved {}/{}", total.0, total.1);
+    assert!(
+        total.0 as f64 >= 0.95 * total.1 as f64,
+        "solved {}/{}",
+        total.0,
+        total.1
+    );
 }
-
 
 /// The default configuration, with overrides from `CLARIFY_TAU`, `CLARIFY_LR`, `CLARIFY_ITERS`
 /// and `CLARIFY_STARTS` for tuning runs.
@@ -243,44 +260,4 @@ fn env_config() -> GradientConfig {
         c.target_extra = v;
     }
     c
-}
-
-
-#[test]
-#[ignore]
-fn debug_failures() {
-    use clarify_logic::templates::Family;
-    for (fam, seed) in [(Family::Partial, 3u64), (Family::Partial, 10)] {
-        let (scene, spec) = generated_task(fam, seed);
-        let Spec::Stl(f) = &spec else { panic!() };
-        println!("{fam:?} {seed}: {f:?}");
-        for p in f.props() {
-            let o = scene.object(&p.args[0]).unwrap();
-            println!("   {} {:?}", p.key(), o.geometry);
-        }
-        let planner = GradientPlanner::default();
-        let obj = planner.objective(&scene, f, 0.01).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(0);
-        let mut w = initial_parameters(0, &scene, f, &obj, &mut rng);
-        let e0 = obj.evaluate(&w);
-        let mut adam = Adam::new(w.len(), 0.05);
-        for _ in 0..300 {
-            let e = obj.evaluate(&w);
-            adam.step(&mut w, &e.gradient);
-        }
-        let e = obj.evaluate(&w);
-        println!("  init exact {:.4} adm {} -> exact {:.4} adm {} loss {:.4}", e0.exact, e0.admissible, e.exact, e.admissible, e.loss);
-        let traj = Trajectory::Metric(trajectory(&obj, &w));
-        if let Trajectory::Metric(m) = &traj {
-            for id in f.props() {
-                let col: Vec<String> = m.positions.iter().map(|p| format!("{:.3}", scene.proposition_robustness(&id, *p).unwrap())).collect();
-                println!("  {}: {}", id.key(), col.join(" "));
-            }
-        }
-        if let Formula::And(parts) = f {
-            for p in parts {
-                println!("  {:.4}  {p:?}", verify(&scene, &Spec::Stl(p.clone()), &traj).unwrap());
-            }
-        }
-    }
 }

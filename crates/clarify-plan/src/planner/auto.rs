@@ -9,6 +9,7 @@ use clarify_logic::Spec;
 use clarify_scene::{Domain, Scene};
 
 use super::{Plan, PlanError, PlanOptions, Planner};
+use crate::automaton::AutomatonPlanner;
 use crate::gradient::GradientPlanner;
 use crate::milp::MilpPlanner;
 
@@ -71,6 +72,8 @@ pub struct AutoPlanner {
     pub gradient: GradientPlanner,
     /// The linear-dynamics planner.
     pub milp: MilpPlanner,
+    /// The graph planner (its translation cache is shared by clones).
+    pub automaton: AutomatonPlanner,
 }
 
 impl AutoPlanner {
@@ -80,6 +83,7 @@ impl AutoPlanner {
             kind,
             gradient: GradientPlanner::default(),
             milp: MilpPlanner::new(),
+            automaton: AutomatonPlanner::new(),
         }
     }
 
@@ -93,21 +97,18 @@ impl AutoPlanner {
         match kind {
             PlannerKind::Gradient => self.gradient.plan(scene, spec, options),
             PlannerKind::Milp => self.milp.plan(scene, spec, options),
-            PlannerKind::Automaton => Err(PlanError::Unsupported(
-                "the automaton planner (City LTL) is not available in this build yet".into(),
-            )),
+            PlannerKind::Automaton => self.automaton.plan(scene, spec, options),
             PlannerKind::Auto => {
                 let chosen = PlannerKind::select(scene, spec);
                 match self.run(chosen, scene, spec, options) {
-                    Err(PlanError::Unsupported(why)) if chosen == PlannerKind::Gradient => {
-                        self.run(PlannerKind::Milp, scene, spec, options)
-                            .map_err(|e| match e {
-                                PlanError::Unsupported(also) => PlanError::Unsupported(format!(
-                                    "gradient: {why}; milp: {also}"
-                                )),
-                                other => other,
-                            })
-                    }
+                    Err(PlanError::Unsupported(why)) if chosen == PlannerKind::Gradient => self
+                        .run(PlannerKind::Milp, scene, spec, options)
+                        .map_err(|e| match e {
+                            PlanError::Unsupported(also) => {
+                                PlanError::Unsupported(format!("gradient: {why}; milp: {also}"))
+                            }
+                            other => other,
+                        }),
                     result => result,
                 }
             }
@@ -174,5 +175,17 @@ mod tests {
             .expect("plans");
         assert_eq!(plan.planner, "gradient");
         assert!(plan.robustness >= 0.0);
+    }
+
+    #[test]
+    fn auto_plans_a_city_visit_with_the_automaton_planner() {
+        let scene = clarify_scene::load("city:boston").expect("city map loads");
+        let landmark = scene.goal_ids()[0].to_string();
+        let spec = Spec::Ltl(Ltl::finally(Ltl::prop(landmark)));
+        let plan = AutoPlanner::default()
+            .plan(&scene, &spec, &PlanOptions::default())
+            .expect("plans");
+        assert_eq!(plan.planner, "automaton");
+        assert_eq!(plan.robustness, f64::INFINITY);
     }
 }

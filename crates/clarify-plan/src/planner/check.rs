@@ -49,12 +49,17 @@ pub(super) fn ltl_robustness(
     }
     let adjacency = graph.adjacency();
     let step_ok = |a: usize, b: usize| {
-        a == b || adjacency.get(a).is_some_and(|next| next.iter().any(|(n, _)| *n == b))
+        a == b
+            || adjacency
+                .get(a)
+                .is_some_and(|next| next.iter().any(|(n, _)| *n == b))
     };
     let mut letters = Vec::with_capacity(path.nodes.len());
     for (i, &node) in path.nodes.iter().enumerate() {
         let labels = graph.labels.get(node).ok_or_else(|| {
-            PlanError::Solver(format!("graph path visits node {node}, which the scene lacks"))
+            PlanError::Solver(format!(
+                "graph path visits node {node}, which the scene lacks"
+            ))
         })?;
         if i > 0 && !step_ok(path.nodes[i - 1], node) {
             return Err(PlanError::Solver(format!(
@@ -161,7 +166,11 @@ impl<'a> Signals<'a> {
             "t" | "time" => Some(self.times[i]),
             _ => {
                 let k: usize = name.strip_prefix('q')?.parse().ok()?;
-                self.traj.configurations.get(i)?.get(k.checked_sub(1)?).copied()
+                self.traj
+                    .configurations
+                    .get(i)?
+                    .get(k.checked_sub(1)?)
+                    .copied()
             }
         }
     }
@@ -206,7 +215,10 @@ impl<'a> Signals<'a> {
                 .find(|(q, _)| q == p)
                 .map_or(f64::NAN, |(_, col)| col[i]),
             Formula::Not(a) => -self.rho(a, i),
-            Formula::And(v) => v.iter().map(|c| self.rho(c, i)).fold(f64::INFINITY, f64::min),
+            Formula::And(v) => v
+                .iter()
+                .map(|c| self.rho(c, i))
+                .fold(f64::INFINITY, f64::min),
             Formula::Or(v) => v
                 .iter()
                 .map(|c| self.rho(c, i))
@@ -234,7 +246,9 @@ impl<'a> Signals<'a> {
             Formula::Until(w, a, b) => self
                 .window(w, i)
                 .map(|j| {
-                    let hold = (i..=j).map(|k| self.rho(a, k)).fold(f64::INFINITY, f64::min);
+                    let hold = (i..=j)
+                        .map(|k| self.rho(a, k))
+                        .fold(f64::INFINITY, f64::min);
                     self.rho(b, j).min(hold)
                 })
                 .fold(f64::NEG_INFINITY, f64::max),

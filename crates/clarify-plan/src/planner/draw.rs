@@ -74,7 +74,10 @@ pub fn svg(scene: &Scene, plan: Option<&Plan>, executed: Option<&MetricTrajector
         out,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif">"#
     );
-    let _ = writeln!(out, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
+    let _ = writeln!(
+        out,
+        r##"<rect width="100%" height="100%" fill="#ffffff"/>"##
+    );
     let _ = writeln!(
         out,
         r#"<text x="{MARGIN}" y="24" font-size="16">{}</text>"#,
@@ -87,7 +90,9 @@ pub fn svg(scene: &Scene, plan: Option<&Plan>, executed: Option<&MetricTrajector
 
 fn colour(object: &SceneObject) -> &str {
     match object.attributes.get("colour").map(String::as_str) {
-        Some(c @ ("red" | "blue" | "green" | "yellow" | "orange" | "black" | "white" | "brown")) => c,
+        Some(
+            c @ ("red" | "blue" | "green" | "yellow" | "orange" | "black" | "white" | "brown"),
+        ) => c,
         Some("grey" | "gray") => "grey",
         _ if object.kind == "obstacle" => "grey",
         _ => "steelblue",
@@ -99,7 +104,11 @@ fn panda(out: &mut String, scene: &Scene, plan: Option<&Plan>) -> (f64, f64) {
     let [lo, hi] = scene.bounds;
     let top = Panel::new(MARGIN, MARGIN, [-hi[1], -0.15, -lo[1], hi[0] + 0.1]);
     let side_left = 2.0 * MARGIN + PANEL;
-    let side = Panel::new(side_left, MARGIN, [-0.15, lo[2] - 0.1, hi[0] + 0.1, hi[2] + 0.1]);
+    let side = Panel::new(
+        side_left,
+        MARGIN,
+        [-0.15, lo[2] - 0.1, hi[0] + 0.1, hi[2] + 0.1],
+    );
     // Table.
     let (tx, ty) = top.px(-hi[1], hi[0]);
     let _ = writeln!(
@@ -114,18 +123,36 @@ fn panda(out: &mut String, scene: &Scene, plan: Option<&Plan>) -> (f64, f64) {
         out,
         r##"<line x1="{sx0:.1}" y1="{sz:.1}" x2="{sx1:.1}" y2="{sz:.1}" stroke="#b89a6a" stroke-width="4"/>"##
     );
-    for (panel, name) in [(&top, "top view (x up, y left)"), (&side, "side view (x right, z up)")] {
+    for (panel, name) in [
+        (&top, "top view (x up, y left)"),
+        (&side, "side view (x right, z up)"),
+    ] {
         let (x, y) = (panel.left, panel.top + panel.height() + 18.0);
-        let _ = writeln!(out, r#"<text x="{x:.1}" y="{y:.1}" font-size="13">{name}</text>"#);
+        let _ = writeln!(
+            out,
+            r#"<text x="{x:.1}" y="{y:.1}" font-size="13">{name}</text>"#
+        );
     }
     // Robot base.
     let (bx, by) = top.px(0.0, 0.0);
-    let _ = writeln!(out, r##"<circle cx="{bx:.1}" cy="{by:.1}" r="8" fill="#555"/>"##);
+    let _ = writeln!(
+        out,
+        r##"<circle cx="{bx:.1}" cy="{by:.1}" r="8" fill="#555"/>"##
+    );
     let (bx, bz) = side.px(0.0, 0.6);
-    let _ = writeln!(out, r##"<rect x="{:.1}" y="{bz:.1}" width="16" height="{:.1}" fill="#555"/>"##, bx - 8.0, side.len(0.333));
+    let _ = writeln!(
+        out,
+        r##"<rect x="{:.1}" y="{bz:.1}" width="16" height="{:.1}" fill="#555"/>"##,
+        bx - 8.0,
+        side.len(0.333)
+    );
     for object in &scene.objects {
         let fill = colour(object);
-        let opacity = if object.kind == "obstacle" { 0.45 } else { 0.85 };
+        let opacity = if object.kind == "obstacle" {
+            0.45
+        } else {
+            0.85
+        };
         let (c, half) = match &object.geometry {
             Geometry::Sphere { center, radius } => (*center, [*radius; 3]),
             Geometry::Box {
@@ -135,8 +162,24 @@ fn panda(out: &mut String, scene: &Scene, plan: Option<&Plan>) -> (f64, f64) {
             _ => continue,
         };
         let round = matches!(object.geometry, Geometry::Sphere { .. });
-        shape(out, &top, (-c[1], c[0]), (half[1], half[0]), round, fill, opacity);
-        shape(out, &side, (c[0], c[2]), (half[0], half[2]), round, fill, opacity);
+        shape(
+            out,
+            &top,
+            (-c[1], c[0]),
+            (half[1], half[0]),
+            round,
+            fill,
+            opacity,
+        );
+        shape(
+            out,
+            &side,
+            (c[0], c[2]),
+            (half[0], half[2]),
+            round,
+            fill,
+            opacity,
+        );
         let (lx, ly) = top.px(-c[1], c[0] + half[0]);
         let _ = writeln!(
             out,
@@ -151,7 +194,10 @@ fn panda(out: &mut String, scene: &Scene, plan: Option<&Plan>) -> (f64, f64) {
         path(out, &top, &top_pts, "#d62728", 2.5, false);
         path(out, &side, &side_pts, "#d62728", 2.5, false);
     }
-    (3.0 * MARGIN + 2.0 * PANEL, 2.0 * MARGIN + top.height().max(side.height()) + 30.0)
+    (
+        3.0 * MARGIN + 2.0 * PANEL,
+        2.0 * MARGIN + top.height().max(side.height()) + 30.0,
+    )
 }
 
 fn shape(
@@ -183,7 +229,14 @@ fn shape(
 }
 
 /// A polyline with a start dot (green) and an end dot (black).
-fn path(out: &mut String, panel: &Panel, points: &[(f64, f64)], stroke: &str, width: f64, dashed: bool) {
+fn path(
+    out: &mut String,
+    panel: &Panel,
+    points: &[(f64, f64)],
+    stroke: &str,
+    width: f64,
+    dashed: bool,
+) {
     if points.is_empty() {
         return;
     }
@@ -194,7 +247,11 @@ fn path(out: &mut String, panel: &Panel, points: &[(f64, f64)], stroke: &str, wi
             format!("{x:.1},{y:.1}")
         })
         .collect();
-    let dash = if dashed { r#" stroke-dasharray="6,4""# } else { "" };
+    let dash = if dashed {
+        r#" stroke-dasharray="6,4""#
+    } else {
+        ""
+    };
     let _ = writeln!(
         out,
         r#"<polyline points="{}" fill="none" stroke="{stroke}" stroke-width="{width}"{dash}/>"#,
@@ -203,8 +260,14 @@ fn path(out: &mut String, panel: &Panel, points: &[(f64, f64)], stroke: &str, wi
     let (sx, sy) = panel.px(points[0].0, points[0].1);
     let last = points[points.len() - 1];
     let (ex, ey) = panel.px(last.0, last.1);
-    let _ = writeln!(out, r##"<circle cx="{sx:.1}" cy="{sy:.1}" r="5" fill="#2ca02c"/>"##);
-    let _ = writeln!(out, r##"<circle cx="{ex:.1}" cy="{ey:.1}" r="5" fill="#000"/>"##);
+    let _ = writeln!(
+        out,
+        r##"<circle cx="{sx:.1}" cy="{sy:.1}" r="5" fill="#2ca02c"/>"##
+    );
+    let _ = writeln!(
+        out,
+        r##"<circle cx="{ex:.1}" cy="{ey:.1}" r="5" fill="#000"/>"##
+    );
 }
 
 /// Floor plan: regions as polygons, the planned path, and the executed path with the robot disc.
@@ -244,10 +307,24 @@ fn site(
             Geometry::Box {
                 center,
                 half_extents,
-            } => shape(out, &panel, (center[0], center[1]), (half_extents[0], half_extents[1]), false, fill, 0.8),
-            Geometry::Sphere { center, radius } => {
-                shape(out, &panel, (center[0], center[1]), (*radius, *radius), true, fill, 0.8)
-            }
+            } => shape(
+                out,
+                &panel,
+                (center[0], center[1]),
+                (half_extents[0], half_extents[1]),
+                false,
+                fill,
+                0.8,
+            ),
+            Geometry::Sphere { center, radius } => shape(
+                out,
+                &panel,
+                (center[0], center[1]),
+                (*radius, *radius),
+                true,
+                fill,
+                0.8,
+            ),
             Geometry::Node { .. } => {}
         }
         if !wall {
@@ -285,16 +362,33 @@ fn city(out: &mut String, scene: &Scene, plan: Option<&Plan>) -> (f64, f64) {
     let Some(graph) = &scene.graph else {
         return (2.0 * MARGIN + PANEL, 2.0 * MARGIN + PANEL);
     };
-    let (mut ext, mut any) = ([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY], false);
+    let (mut ext, mut any) = (
+        [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        false,
+    );
     for p in &graph.positions {
-        ext = [ext[0].min(p[0]), ext[1].min(p[1]), ext[2].max(p[0]), ext[3].max(p[1])];
+        ext = [
+            ext[0].min(p[0]),
+            ext[1].min(p[1]),
+            ext[2].max(p[0]),
+            ext[3].max(p[1]),
+        ];
         any = true;
     }
     if !any {
         ext = [0.0, 0.0, 1.0, 1.0];
     }
     let pad = 0.05 * (ext[2] - ext[0]).max(ext[3] - ext[1]).max(1.0);
-    let panel = Panel::new(MARGIN, MARGIN, [ext[0] - pad, ext[1] - pad, ext[2] + pad, ext[3] + pad]);
+    let panel = Panel::new(
+        MARGIN,
+        MARGIN,
+        [ext[0] - pad, ext[1] - pad, ext[2] + pad, ext[3] + pad],
+    );
     for &(a, b, _) in &graph.edges {
         let (Some(pa), Some(pb)) = (graph.positions.get(a), graph.positions.get(b)) else {
             continue;
@@ -310,7 +404,10 @@ fn city(out: &mut String, scene: &Scene, plan: Option<&Plan>) -> (f64, f64) {
         let (x, y) = panel.px(p[0], p[1]);
         let labelled = graph.labels.get(i).is_some_and(|l| !l.is_empty());
         let r = if labelled { 4.0 } else { 2.0 };
-        let _ = writeln!(out, r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r}" fill="#444"/>"##);
+        let _ = writeln!(
+            out,
+            r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r}" fill="#444"/>"##
+        );
         if labelled {
             let _ = writeln!(
                 out,
@@ -337,7 +434,14 @@ fn graph_path(out: &mut String, panel: &Panel, scene: &Scene, g: &GraphPath) {
         .filter_map(|&n| graph.positions.get(n).map(|p| (p[0], p[1])))
         .collect();
     let split = g.cycle_start.unwrap_or(pts.len()).min(pts.len());
-    path(out, panel, &pts[..(split + 1).min(pts.len())], "#d62728", 3.0, false);
+    path(
+        out,
+        panel,
+        &pts[..(split + 1).min(pts.len())],
+        "#d62728",
+        3.0,
+        false,
+    );
     if split < pts.len() {
         let mut cycle = pts[split..].to_vec();
         cycle.push(pts[split]);
@@ -346,7 +450,9 @@ fn graph_path(out: &mut String, panel: &Panel, scene: &Scene, g: &GraphPath) {
 }
 
 fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 #[cfg(test)]

@@ -248,7 +248,11 @@ mod tests {
     #[test]
     fn a_trajectory_that_reaches_the_ball_is_a_verified_plan() {
         let scene = one_ball_scene();
-        let spec = Spec::Stl(Formula::eventually(0.0, 1.0, Formula::prop("reach", "ball")));
+        let spec = Spec::Stl(Formula::eventually(
+            0.0,
+            1.0,
+            Formula::prop("reach", "ball"),
+        ));
         let plan = Plan::verified(
             "test",
             &scene,
@@ -264,7 +268,11 @@ mod tests {
     #[test]
     fn a_trajectory_with_negative_robustness_is_reported_infeasible() {
         let scene = one_ball_scene();
-        let spec = Spec::Stl(Formula::eventually(0.0, 1.0, Formula::prop("reach", "ball")));
+        let spec = Spec::Stl(Formula::eventually(
+            0.0,
+            1.0,
+            Formula::prop("reach", "ball"),
+        ));
         let result = Plan::verified(
             "test",
             &scene,
@@ -287,7 +295,10 @@ mod tests {
         let scene = one_ball_scene();
         let spec = Spec::Stl(Formula::prop("reach", "ghost"));
         let err = verify(&scene, &spec, &straight_line(1.0)).expect_err("unknown object");
-        assert!(matches!(err, PlanError::BadSpec(ref m) if m.contains("ghost")), "{err}");
+        assert!(
+            matches!(err, PlanError::BadSpec(ref m) if m.contains("ghost")),
+            "{err}"
+        );
     }
 
     #[test]
@@ -344,8 +355,14 @@ mod tests {
         use clarify_logic::ltl::Ltl;
         let scene = line_graph();
         let reach_c = Spec::Ltl(Ltl::finally(Ltl::prop("c")));
-        assert_eq!(verify(&scene, &reach_c, &graph_path(&[0, 1, 2], None)), Ok(f64::INFINITY));
-        assert_eq!(verify(&scene, &reach_c, &graph_path(&[0, 1], None)), Ok(f64::NEG_INFINITY));
+        assert_eq!(
+            verify(&scene, &reach_c, &graph_path(&[0, 1, 2], None)),
+            Ok(f64::INFINITY)
+        );
+        assert_eq!(
+            verify(&scene, &reach_c, &graph_path(&[0, 1], None)),
+            Ok(f64::NEG_INFINITY)
+        );
         let patrol = Spec::Ltl(Ltl::and(
             Ltl::globally(Ltl::finally(Ltl::prop("a"))),
             Ltl::globally(Ltl::finally(Ltl::prop("c"))),
@@ -353,8 +370,14 @@ mod tests {
         let lasso = graph_path(&[0, 1, 2, 1], Some(0));
         assert_eq!(verify(&scene, &patrol, &lasso), Ok(f64::INFINITY));
         let jump = graph_path(&[0, 2], None);
-        assert!(matches!(verify(&scene, &reach_c, &jump), Err(PlanError::Solver(_))));
+        assert!(matches!(
+            verify(&scene, &reach_c, &jump),
+            Err(PlanError::Solver(_))
+        ));
         let open_cycle = graph_path(&[0, 1, 2], Some(0));
-        assert!(matches!(verify(&scene, &patrol, &open_cycle), Err(PlanError::Solver(_))));
+        assert!(matches!(
+            verify(&scene, &patrol, &open_cycle),
+            Err(PlanError::Solver(_))
+        ));
     }
 }

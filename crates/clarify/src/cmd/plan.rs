@@ -1,7 +1,7 @@
 //! `clarify plan`: plan a verified trajectory for a spec in a scene (DESIGN §9), print it as text
 //! or one JSON object, optionally draw it as SVG and, in the Go2 sites, simulate its execution.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use clarify_logic::Spec;
@@ -143,7 +143,7 @@ fn execute(scene: &Scene, spec: &Spec, plan: &Plan) -> Result<Execution, crate::
     tracking::execute(scene, spec, traj, &ExecuteOptions::default()).map_err(internal)
 }
 
-fn write_svg(path: &PathBuf, drawing: &str) -> CmdResult {
+fn write_svg(path: &Path, drawing: &str) -> CmdResult {
     std::fs::write(path, drawing).map_err(|e| {
         bad_input(anyhow::anyhow!(
             "cannot write --svg {}: {e}",
