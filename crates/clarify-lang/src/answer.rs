@@ -45,10 +45,11 @@ pub struct Facts {
 const YES: &[&str] = &[
     "yes", "yeah", "yep", "yup", "sure", "correct", "right", "exactly", "definitely",
     "absolutely", "indeed", "affirmative", "certainly", "ok", "okay", "please", "yea", "aye",
+    "course",
 ];
 const NO: &[&str] = &["no", "nope", "nah", "not", "never", "negative", "wrong", "incorrect"];
 const INDIFFERENT: &[&str] = &[
-    "doesn matter", "does not matter", "doesn really matter", "don care", "not care",
+    "not matter", "not really matter", "not care", "s fine", "s ok", "s okay",
     "no preference", "either is fine", "either one is fine", "either way", "whatever",
     "any time", "anytime", "whenever", "no rush", "no hurry", "no deadline", "no time limit",
     "any order", "either order", "whichever", "up to you", "your call", "it fine", "is fine",
@@ -119,9 +120,11 @@ pub fn parse(vocab: &Vocabulary, text: &str) -> Facts {
         if let Some((cue, n)) = time_at(&t, i, vocab.dt) {
             match cue {
                 TimeCue::Window { lo, hi } => {
-                    if f.window.is_none() {
-                        f.window = Some((lo, hi));
-                    }
+                    // "after 1 s but before 3 s": a later phrase fills the bound still open
+                    f.window = Some(match f.window {
+                        None => (lo, hi),
+                        Some((a, b)) => (a.or(lo), b.or(hi)),
+                    });
                 }
                 TimeCue::Stay(d) => f.stay = Some(d),
             }

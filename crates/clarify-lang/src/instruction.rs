@@ -117,10 +117,18 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
             continue;
         }
         if let Some((cue, n)) = phrase_at(&t, i) {
+            let before = a.mentions.len();
             flush(vocab, &mut a, &mut s);
             let at_clause_start =
                 i == 0 || is_punct(&t[i - 1]) || s.sentence_start == a.mentions.len();
-            apply_cue(&mut a, &mut s, cue, at_clause_start);
+            let bare_answer = cue == Cue::Not && t.get(i + n).is_none_or(|x| is_punct(x));
+            if cue == Cue::First && a.mentions.len() > before {
+                // "X first, then Y": X was the first; what follows comes after it
+                s.then = true;
+            } else if !bare_answer {
+                // a bare "No," or "Neither," answers a question; it negates no referent
+                apply_cue(&mut a, &mut s, cue, at_clause_start);
+            }
             i += n;
             continue;
         }
