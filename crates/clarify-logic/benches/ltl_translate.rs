@@ -38,7 +38,9 @@ fn show(x: Option<usize>) -> String {
 }
 
 fn print_size_table() {
-    println!("| family | n | formula size | BA states | BA edges | min BA | DFA states | min DFA |");
+    println!(
+        "| family | n | formula size | BA states | BA edges | min BA | DFA states | min DFA |"
+    );
     println!("|---|---|---|---|---|---|---|---|");
     for p in Pattern::ALL {
         for n in 1..=6 {

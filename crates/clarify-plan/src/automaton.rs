@@ -224,7 +224,11 @@ fn check_props_exist(ts: &TransitionSystem, props: &[String]) -> Result<(), Plan
         if !ts.labels.iter().flatten().any(|l| l == label) {
             return Err(PlanError::BadSpec(format!(
                 "proposition `{p}` names no landmark of the map; use a landmark id such as `{}`",
-                ts.labels.iter().flatten().next().map_or("cafe_2", String::as_str)
+                ts.labels
+                    .iter()
+                    .flatten()
+                    .next()
+                    .map_or("cafe_2", String::as_str)
             )));
         }
     }
@@ -333,7 +337,9 @@ impl<'a> MapView<'a> {
             }
             if dfa.accepting[q] {
                 stats.iterations = pops;
-                stats.counters.insert("product_states".into(), dist.len() as f64);
+                stats
+                    .counters
+                    .insert("product_states".into(), dist.len() as f64);
                 let mut nodes = vec![s];
                 let mut at = (s, q);
                 while let Some(&p) = parent.get(&at) {
@@ -360,7 +366,9 @@ impl<'a> MapView<'a> {
             }
         }
         stats.iterations = pops;
-        stats.counters.insert("product_states".into(), dist.len() as f64);
+        stats
+            .counters
+            .insert("product_states".into(), dist.len() as f64);
         None
     }
 
@@ -618,7 +626,10 @@ mod tests {
         assert_eq!(p.nodes, vec![0, 1, 2]);
         assert_eq!(p.length, 2.0);
         assert_eq!(p.cycle_start, None);
-        assert_eq!(p.word, vec![vec![], vec!["a".to_string()], vec!["b".to_string()]]);
+        assert_eq!(
+            p.word,
+            vec![vec![], vec!["a".to_string()], vec!["b".to_string()]]
+        );
     }
 
     #[test]
@@ -652,7 +663,11 @@ mod tests {
     #[test]
     fn patrolling_returns_the_cheapest_lasso() {
         // start ─1─ a ─2─ b, start ─10─ b: prefix start→a (1), cycle a→b→a (4).
-        let ts = map(&["", "a", "b"], &[(0, 1, 1.0), (1, 2, 2.0), (0, 2, 10.0)], 0);
+        let ts = map(
+            &["", "a", "b"],
+            &[(0, 1, 1.0), (1, 2, 2.0), (0, 2, 10.0)],
+            0,
+        );
         let p = plan(&ts, "G F a & G F b");
         assert_eq!(p.length, 5.0);
         let c = p.cycle_start.expect("lasso");
@@ -690,7 +705,10 @@ mod tests {
         let r = planner.plan_on(&ts, &parse("F a & G !a").expect("formula"));
         assert!(matches!(r, Err(PlanError::Infeasible { .. })), "{r:?}");
         let r = planner.plan_on(&ts, &parse("F museum").expect("formula"));
-        assert!(matches!(r, Err(PlanError::BadSpec(ref m)) if m.contains("museum")), "{r:?}");
+        assert!(
+            matches!(r, Err(PlanError::BadSpec(ref m)) if m.contains("museum")),
+            "{r:?}"
+        );
     }
 
     #[test]
@@ -698,7 +716,10 @@ mod tests {
         let planner = AutomatonPlanner::new();
         for name in clarify_scene::city::map_names() {
             let scene = clarify_scene::city::load(name).expect("shipped map loads");
-            let ts = scene.graph.as_ref().expect("a city has a transition system");
+            let ts = scene
+                .graph
+                .as_ref()
+                .expect("a city has a transition system");
             let ids: Vec<&String> = ts.labels.iter().flatten().take(3).collect();
             let (a, b, c) = (ids[0], ids[1], ids[2]);
             for task in [
@@ -714,7 +735,11 @@ mod tests {
                 assert_eq!(plan.robustness, f64::INFINITY, "{name}: {task}");
             }
         }
-        assert_eq!(planner.cached_translations(), 4, "one translation per lifted task");
+        assert_eq!(
+            planner.cached_translations(),
+            4,
+            "one translation per lifted task"
+        );
     }
 
     #[test]

@@ -119,18 +119,12 @@ impl Ltl {
 
     /// Left-folded conjunction; `true` when empty.
     pub fn all(parts: impl IntoIterator<Item = Ltl>) -> Self {
-        parts
-            .into_iter()
-            .reduce(Ltl::and)
-            .unwrap_or(Ltl::True)
+        parts.into_iter().reduce(Ltl::and).unwrap_or(Ltl::True)
     }
 
     /// Left-folded disjunction; `false` when empty.
     pub fn any(parts: impl IntoIterator<Item = Ltl>) -> Self {
-        parts
-            .into_iter()
-            .reduce(Ltl::or)
-            .unwrap_or(Ltl::False)
+        parts.into_iter().reduce(Ltl::or).unwrap_or(Ltl::False)
     }
 
     /// Direct subformulas, left to right.

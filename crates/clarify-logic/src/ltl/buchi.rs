@@ -104,7 +104,9 @@ impl Buchi {
         let prefix = self.path(self.initial, |q| q == f, |_| true)?;
         let stem = self.path_by_edge(f, f, |q| scc.component[q] == scc.component[f])?;
         let letters = |path: &[BuchiEdge]| -> Vec<Letter> {
-            path.iter().map(|e| self.alphabet.letter(e.guard.pos)).collect()
+            path.iter()
+                .map(|e| self.alphabet.letter(e.guard.pos))
+                .collect()
         };
         Lasso::new(letters(&prefix), letters(&stem)).ok()
     }
@@ -183,13 +185,14 @@ impl Buchi {
         let mut states = Vec::new();
         let mut queue = VecDeque::new();
         let mut initial = Vec::new();
-        let mut intern = |s: (usize, usize), states: &mut Vec<(usize, usize)>, queue: &mut VecDeque<usize>| {
-            *index.entry(s).or_insert_with(|| {
-                states.push(s);
-                queue.push_back(states.len() - 1);
-                states.len() - 1
-            })
-        };
+        let mut intern =
+            |s: (usize, usize), states: &mut Vec<(usize, usize)>, queue: &mut VecDeque<usize>| {
+                *index.entry(s).or_insert_with(|| {
+                    states.push(s);
+                    queue.push_back(states.len() - 1);
+                    states.len() - 1
+                })
+            };
         for q in self.successors_mask(self.initial, masks[g.start]) {
             let id = intern((g.start, q), &mut states, &mut queue);
             if !initial.contains(&id) {

@@ -3,12 +3,12 @@
 
 use proptest::prelude::*;
 
+use super::Ltl;
 use super::buchi::Buchi;
 use super::dfa::{Dfa, DfaMode};
 use super::printer::tests::arb_ltl;
 use super::semantics::{holds_on_finite, holds_on_lasso};
 use super::word::{FiniteWord, Lasso, Letter};
-use super::Ltl;
 
 const PROPS: &[&str] = &["a", "b", "c"];
 

@@ -78,9 +78,7 @@ impl Converter<'_> {
                 or(vec![self.convert(a, positive), self.convert(b, positive)])
             }
             (Ltl::Implies(a, b), true) => or(vec![self.convert(a, false), self.convert(b, true)]),
-            (Ltl::Implies(a, b), false) => {
-                and(vec![self.convert(a, true), self.convert(b, false)])
-            }
+            (Ltl::Implies(a, b), false) => and(vec![self.convert(a, true), self.convert(b, false)]),
             (Ltl::Iff(a, b), pol) => or(vec![
                 and(vec![self.convert(a, true), self.convert(b, pol)]),
                 and(vec![self.convert(a, false), self.convert(b, !pol)]),
@@ -120,13 +118,19 @@ pub fn and(parts: Vec<Nnf>) -> Nnf {
     }
     let (globals, mut rest) = split(flat, |p| matches!(p, Nnf::Globally(_)));
     if globals.len() > 1 {
-        rest.push(globally(and(globals.into_iter().map(unwrap_unary).collect())));
+        rest.push(globally(and(globals
+            .into_iter()
+            .map(unwrap_unary)
+            .collect())));
     } else {
         rest.extend(globals);
     }
     let (nexts, mut rest) = split(rest, |p| matches!(p, Nnf::Next(_)));
     if nexts.len() > 1 {
-        rest.push(Nnf::Next(Box::new(and(nexts.into_iter().map(unwrap_unary).collect()))));
+        rest.push(Nnf::Next(Box::new(and(nexts
+            .into_iter()
+            .map(unwrap_unary)
+            .collect()))));
     } else {
         rest.extend(nexts);
     }
@@ -158,13 +162,19 @@ pub fn or(parts: Vec<Nnf>) -> Nnf {
     }
     let (eventuals, mut rest) = split(flat, |p| matches!(p, Nnf::Finally(_)));
     if eventuals.len() > 1 {
-        rest.push(finally(or(eventuals.into_iter().map(unwrap_unary).collect())));
+        rest.push(finally(or(eventuals
+            .into_iter()
+            .map(unwrap_unary)
+            .collect())));
     } else {
         rest.extend(eventuals);
     }
     let (nexts, mut rest) = split(rest, |p| matches!(p, Nnf::Next(_)));
     if nexts.len() > 1 {
-        rest.push(Nnf::Next(Box::new(or(nexts.into_iter().map(unwrap_unary).collect()))));
+        rest.push(Nnf::Next(Box::new(or(nexts
+            .into_iter()
+            .map(unwrap_unary)
+            .collect()))));
     } else {
         rest.extend(nexts);
     }
@@ -294,10 +304,16 @@ mod tests {
     #[test]
     fn co_safety_is_read_off_the_negation_normal_form() {
         for yes in ["F a & F b", "(!b U a) & F b", "!G !a", "X a"] {
-            assert!(parse(yes).expect("formula").is_syntactically_co_safe(), "{yes}");
+            assert!(
+                parse(yes).expect("formula").is_syntactically_co_safe(),
+                "{yes}"
+            );
         }
         for no in ["G F a", "F a & G !b", "!X a", "a W b"] {
-            assert!(!parse(no).expect("formula").is_syntactically_co_safe(), "{no}");
+            assert!(
+                !parse(no).expect("formula").is_syntactically_co_safe(),
+                "{no}"
+            );
         }
     }
 
@@ -324,7 +340,10 @@ mod tests {
             Nnf::Next(Box::new(Nnf::Lit(0, false)))
         );
         assert_eq!(nnf("X true", Semantics::Infinite), Nnf::True);
-        assert_eq!(nnf("X true", Semantics::Finite), Nnf::Next(Box::new(Nnf::True)));
+        assert_eq!(
+            nnf("X true", Semantics::Finite),
+            Nnf::Next(Box::new(Nnf::True))
+        );
     }
 
     #[test]

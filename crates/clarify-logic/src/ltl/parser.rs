@@ -50,7 +50,8 @@ pub fn parse(text: &str) -> Result<Ltl, LtlParseError> {
         Err(infix_err) => match Parser::new(&tokens, text).prefix_formula() {
             Ok(f) => Ok(f),
             Err(prefix_err) => {
-                let further = (prefix_err.line, prefix_err.column) > (infix_err.line, infix_err.column);
+                let further =
+                    (prefix_err.line, prefix_err.column) > (infix_err.line, infix_err.column);
                 Err(if further && starts_prefix(&tokens) {
                     prefix_err
                 } else {

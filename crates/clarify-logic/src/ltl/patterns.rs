@@ -82,9 +82,9 @@ impl Pattern {
         }
         match self {
             Pattern::Visit => all_right((0..n).map(|i| Ltl::finally(p(i))).collect()),
-            Pattern::SequencedVisit => (0..n - 1)
-                .rev()
-                .fold(Ltl::finally(p(n - 1)), |acc, i| Ltl::finally(Ltl::and(p(i), acc))),
+            Pattern::SequencedVisit => (0..n - 1).rev().fold(Ltl::finally(p(n - 1)), |acc, i| {
+                Ltl::finally(Ltl::and(p(i), acc))
+            }),
             Pattern::OrderedVisit => ordered(props),
             Pattern::StrictlyOrderedVisit => {
                 // ordered visit, plus: between visiting pᵢ and pᵢ₊₁, pᵢ is not revisited.
@@ -101,10 +101,9 @@ impl Pattern {
             }
             Pattern::LowerRestrictedAvoidance => at_least(&props[0], n),
             Pattern::UpperRestrictedAvoidance => Ltl::not(at_least(&props[0], n + 1)),
-            Pattern::ExactRestrictedAvoidance => Ltl::and(
-                at_least(&props[0], n),
-                Ltl::not(at_least(&props[0], n + 1)),
-            ),
+            Pattern::ExactRestrictedAvoidance => {
+                Ltl::and(at_least(&props[0], n), Ltl::not(at_least(&props[0], n + 1)))
+            }
         }
     }
 }
@@ -178,7 +177,11 @@ mod tests {
     fn progression_dfas_have_the_minimal_sizes_for_n_up_to_4() {
         for p in Pattern::ALL {
             // Ordered families start at n = 2: with one proposition they are plain visits.
-            let from = if matches!(p, Pattern::OrderedVisit | Pattern::StrictlyOrderedVisit) { 2 } else { 1 };
+            let from = if matches!(p, Pattern::OrderedVisit | Pattern::StrictlyOrderedVisit) {
+                2
+            } else {
+                1
+            };
             for n in from..=4 {
                 if let Some(min) = minimal_dfa(p, n) {
                     let d = Dfa::new(&p.formula(n), DfaMode::Ltlf).expect("small");
@@ -192,9 +195,17 @@ mod tests {
     fn buchi_sizes_stay_within_twice_the_minimum_for_visit_and_patrolling() {
         for n in 1..=4 {
             let visit = Buchi::from_ltl(&Pattern::Visit.formula(n)).expect("small");
-            assert!(visit.num_states() <= 2 << n, "visit n={n}: {}", visit.num_states());
+            assert!(
+                visit.num_states() <= 2 << n,
+                "visit n={n}: {}",
+                visit.num_states()
+            );
             let patrol = Buchi::from_ltl(&Pattern::Patrolling.formula(n)).expect("small");
-            assert!(patrol.num_states() <= 2 * (n + 1), "patrolling n={n}: {}", patrol.num_states());
+            assert!(
+                patrol.num_states() <= 2 * (n + 1),
+                "patrolling n={n}: {}",
+                patrol.num_states()
+            );
         }
     }
 }

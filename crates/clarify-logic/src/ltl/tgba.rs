@@ -148,7 +148,9 @@ impl Tgba {
         if common == 0 {
             return;
         }
-        let kept: Vec<usize> = (0..self.num_sets).filter(|j| common >> j & 1 == 0).collect();
+        let kept: Vec<usize> = (0..self.num_sets)
+            .filter(|j| common >> j & 1 == 0)
+            .collect();
         for es in &mut self.edges {
             for e in es.iter_mut() {
                 e.marks = kept
@@ -288,9 +290,10 @@ fn prune_partial(mut moves: Vec<PartialMove>) -> Vec<PartialMove> {
     let keep: Vec<bool> = (0..moves.len())
         .map(|i| {
             let (g, e, f) = moves[i];
-            !moves.iter().enumerate().any(|(j, &(h, t, k))| {
-                j != i && g.implies(h) && t.is_subset(e) && f & k == f
-            })
+            !moves
+                .iter()
+                .enumerate()
+                .any(|(j, &(h, t, k))| j != i && g.implies(h) && t.is_subset(e) && f & k == f)
         })
         .collect();
     moves

@@ -173,11 +173,9 @@ impl Builder {
                 }
                 prune_moves(acc)
             }
-            Nnf::Next(a) | Nnf::WeakNext(a) => self
-                .bar(a)?
-                .into_iter()
-                .map(|e| (Cube::TRUE, e))
-                .collect(),
+            Nnf::Next(a) | Nnf::WeakNext(a) => {
+                self.bar(a)?.into_iter().map(|e| (Cube::TRUE, e)).collect()
+            }
             Nnf::Until(a, b) => {
                 let mut moves = self.delta_of(b)?;
                 let da = self.delta_of(a)?;
@@ -288,6 +286,9 @@ mod tests {
     #[test]
     fn conjunctions_start_in_several_states_at_once() {
         let v = vwaa("F a & F b");
-        assert_eq!(v.initial, vec![StateSet::single(0).union(StateSet::single(1))]);
+        assert_eq!(
+            v.initial,
+            vec![StateSet::single(0).union(StateSet::single(1))]
+        );
     }
 }

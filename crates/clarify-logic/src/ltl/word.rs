@@ -173,7 +173,10 @@ pub fn parse_letters(text: &str) -> Result<Vec<Letter>, WordError> {
                 }
                 i += 1;
             }
-            let name: String = chars[start..i].iter().filter(|c| !c.is_whitespace()).collect();
+            let name: String = chars[start..i]
+                .iter()
+                .filter(|c| !c.is_whitespace())
+                .collect();
             if name.is_empty() {
                 return Err(err(i, "a proposition name"));
             }
@@ -235,10 +238,7 @@ mod tests {
     fn the_lasso_successor_wraps_to_the_cycle_start() {
         let l = Lasso::new(vec![letter(&["a"])], vec![letter(&["b"]), letter(&["c"])])
             .expect("non-empty cycle");
-        assert_eq!(
-            (l.successor(0), l.successor(1), l.successor(2)),
-            (1, 2, 1)
-        );
+        assert_eq!((l.successor(0), l.successor(1), l.successor(2)), (1, 2, 1));
         assert_eq!(Lasso::new(vec![], vec![]), Err(WordError::EmptyCycle));
     }
 }
