@@ -57,6 +57,7 @@ pub fn stlpy_reach_avoid(t: usize) -> (Scene, Formula, MilpConfig) {
         horizon_steps: Some(t),
         objective: Objective::Feasibility,
         max_steps: None,
+        deadline_slack: 0.0,
         hard_avoid_kinds: vec![],
         bisection_tolerance: 0.01,
     };

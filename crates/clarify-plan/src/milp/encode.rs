@@ -270,11 +270,22 @@ pub fn add_segment_avoidance(program: &mut Program, region: &Region, margin: f64
 }
 
 /// Adds the formula `nnf` at sample 0 with margin `margin` to `program`.
-pub fn encode_formula(program: &mut Program, nnf: &Nnf, times: &[f64], margin: f64) {
+///
+/// `deadline_slack` (seconds) pulls the upper bound of every eventually and until window in by
+/// that much where the window stays non-empty: a plan for the stricter formula satisfies the
+/// original one and leaves a tracker that lags behind the timed waypoints time to catch up.
+pub fn encode_formula(
+    program: &mut Program,
+    nnf: &Nnf,
+    times: &[f64],
+    margin: f64,
+    deadline_slack: f64,
+) {
     let mut enc = Encoder {
         nnf,
         times,
         margin,
+        deadline_slack,
         program,
         memo: HashMap::new(),
     };
@@ -283,6 +294,7 @@ pub fn encode_formula(program: &mut Program, nnf: &Nnf, times: &[f64], margin: f
 
 struct Encoder<'a> {
     nnf: &'a Nnf,
+    deadline_slack: f64,
     times: &'a [f64],
     margin: f64,
     program: &'a mut Program,
@@ -290,6 +302,12 @@ struct Encoder<'a> {
 }
 
 impl Encoder<'_> {
+    /// The upper bound of an eventually/until window after the deadline slack.
+    fn deadline(&self, lo: f64, hi: f64) -> f64 {
+        let pulled = hi - self.deadline_slack;
+        if pulled >= lo { pulled } else { hi }
+    }
+
     fn window(&self, lo: f64, hi: f64, t: usize) -> std::ops::Range<usize> {
         let t0 = self.times[t];
         let first = (t..self.times.len()).find(|&j| self.times[j] - t0 >= lo - WINDOW_TOL);
@@ -444,7 +462,7 @@ impl Encoder<'_> {
             }
             Node::Eventually(i, a) => {
                 let lits = self
-                    .window(i.lo, i.hi, t)
+                    .window(i.lo, self.deadline(i.lo, i.hi), t)
                     .map(|j| self.holds(*a, j))
                     .collect();
                 self.or(lits)
@@ -458,7 +476,7 @@ impl Encoder<'_> {
             }
             Node::Until(i, a, b) => {
                 let (a, b) = (*a, *b);
-                let lits = self.until_terms(i.lo, i.hi, t, a, b, false);
+                let lits = self.until_terms(i.lo, self.deadline(i.lo, i.hi), t, a, b, false);
                 self.or(lits)
             }
             Node::Release(i, a, b) => {
@@ -556,14 +574,14 @@ impl Encoder<'_> {
             Node::Eventually(i, a) => {
                 let a = *a;
                 let lits = self
-                    .window(i.lo, i.hi, t)
+                    .window(i.lo, self.deadline(i.lo, i.hi), t)
                     .map(|j| self.holds(a, j))
                     .collect();
                 self.require_any(lits);
             }
             Node::Until(i, a, b) => {
                 let (a, b) = (*a, *b);
-                let lits = self.until_terms(i.lo, i.hi, t, a, b, false);
+                let lits = self.until_terms(i.lo, self.deadline(i.lo, i.hi), t, a, b, false);
                 self.require_any(lits);
             }
             Node::Release(i, a, b) => {

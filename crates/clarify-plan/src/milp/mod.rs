@@ -103,6 +103,9 @@ pub struct MilpConfig {
     pub objective: Objective,
     /// Cap on the number of MILP steps: longer horizons are planned every k-th scene step.
     pub max_steps: Option<usize>,
+    /// Seconds by which eventually/until deadlines are planned early (dropped when that makes
+    /// the spec infeasible), so a tracker lagging behind the waypoints still meets them.
+    pub deadline_slack: f64,
     /// Object kinds that are always avoided (with the footprint) unless a goal proposition of
     /// the spec names them: on the Go2 sites, walls, pillars and every keep-out kind, the same
     /// set the execution's safety filter keeps the robot out of.
@@ -134,6 +137,7 @@ impl MilpConfig {
             horizon_steps: None,
             objective: Objective::Feasibility,
             max_steps: if go2 { Some(20) } else { None },
+            deadline_slack: if go2 { 3.0 } else { 0.0 },
             hard_avoid_kinds: if go2 {
                 STRUCTURE_KINDS
                     .iter()
@@ -279,10 +283,10 @@ impl MilpPlanner {
                 Ok(sol) => {
                     lo = trial;
                     step *= 2.0;
-                    if let Ok(plan) = verified(scene, spec, sol, started) {
-                        if plan.robustness >= best.robustness {
-                            best = plan;
-                        }
+                    if let Ok(plan) = verified(scene, spec, sol, started)
+                        && plan.robustness >= best.robustness
+                    {
+                        best = plan;
                     }
                 }
                 Err(MilpError::Infeasible(_)) => hi = Some(trial),

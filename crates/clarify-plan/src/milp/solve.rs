@@ -115,6 +115,7 @@ pub fn solve_once(
     // repeat. A site has dozens of walls but a route only ever meets a few of them.
     let mut active: Vec<usize> = Vec::new();
     let mut rounds = 0u32;
+    let mut slack = config.deadline_slack;
     loop {
         rounds += 1;
         let left = time_limit.saturating_sub(started.elapsed());
@@ -128,9 +129,13 @@ pub fn solve_once(
         if config.objective == Objective::ControlL1 {
             add_control_l1(&mut program);
         }
-        encode_formula(&mut program, &nnf, &times, margin);
+        encode_formula(&mut program, &nnf, &times, margin, slack);
         for &i in &active {
             add_segment_avoidance(&mut program, &hard[i].1, 0.0);
+        }
+        if program.trivially_false && slack > 0.0 {
+            slack = 0.0;
+            continue;
         }
         if program.trivially_false {
             return Err(MilpError::Infeasible(format!(
@@ -146,13 +151,21 @@ pub fn solve_once(
         counters.insert("steps".to_string(), steps as f64);
         counters.insert("plan_dt".to_string(), dt);
         let controls = program.controls.clone();
-        let (values, status) = run_backend(config.backend, program, &controls, left, margin)?;
+        let (values, status) = match run_backend(config.backend, program, &controls, left, margin) {
+            // Without the slack the spec may still be feasible: retry as written.
+            Err(MilpError::Infeasible(_)) if slack > 0.0 => {
+                slack = 0.0;
+                continue;
+            }
+            other => other?,
+        };
         let trajectory = rollout(&config.dynamics, scene.start, &values, dt);
         let hit: Vec<usize> = (0..hard.len())
             .filter(|i| !active.contains(i) && enters(&hard[*i].1, &trajectory))
             .collect();
         if hit.is_empty() {
             counters.insert("lazy_rounds".to_string(), f64::from(rounds));
+            counters.insert("deadline_slack_s".to_string(), slack);
             counters.insert("obstacles_active".to_string(), active.len() as f64);
             counters.insert(
                 "solve_ms".to_string(),
@@ -347,16 +360,16 @@ pub fn rollout(
             DynamicsKind::DoubleIntegrator { forward_euler } => {
                 let half = if forward_euler { 0.0 } else { 0.5 * dt * dt };
                 let mut v_next = [0.0; 3];
-                for k in 0..dim {
-                    v_next[k] = v[k] + dt * u[k];
+                for (k, vn) in v_next.iter_mut().enumerate().take(dim) {
+                    *vn = v[k] + dt * u[k];
                 }
                 let v_next = clamp(&v_next[..dim], dynamics.speed_norm, dim, dynamics.max_speed);
                 for k in 0..dim {
                     // Re-derive the acceleration from the clamped velocity for consistency.
                     let a = (v_next[k] - v[k]) / dt;
                     p[k] += dt * v[k] + half * a;
-                    v[k] = v_next[k];
                 }
+                v[..dim].copy_from_slice(&v_next[..dim]);
             }
         }
         positions.push(p);

@@ -145,9 +145,11 @@ impl CbfFilter {
             b.push(*bound);
         }
         let a = CscMatrix::new_from_triplets(rows.len(), 2, ai, aj, av);
-        let mut settings = DefaultSettings::default();
-        settings.verbose = false;
-        settings.max_iter = 40;
+        let settings = DefaultSettings {
+            verbose: false,
+            max_iter: 40,
+            ..DefaultSettings::default()
+        };
         let stop = Filtered {
             input: Input::default(),
             active,

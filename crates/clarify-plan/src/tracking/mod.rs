@@ -249,7 +249,11 @@ fn check_plan(plan: &MetricTrajectory) -> Result<(), TrackingError> {
             plan.positions.len()
         )));
     }
-    if plan.times.windows(2).any(|w| !(w[1] > w[0])) {
+    if plan
+        .times
+        .windows(2)
+        .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
         return Err(TrackingError::Plan(
             "sample times must be strictly increasing".into(),
         ));

@@ -79,9 +79,11 @@ impl Mpc {
         debug_assert_eq!(reference.len(), n);
         let (xs, us) = self.nominal(state, last);
         let (p, q, a, b, cones) = self.build(state, last, reference, &xs, &us);
-        let mut settings = DefaultSettings::default();
-        settings.verbose = false;
-        settings.max_iter = 50;
+        let settings = DefaultSettings {
+            verbose: false,
+            max_iter: 50,
+            ..DefaultSettings::default()
+        };
         let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
         solver.solve();
         if !matches!(
@@ -249,11 +251,11 @@ impl Mpc {
                         av.push(-a_mat[r][j]);
                     }
                 }
-                for j in 0..2 {
-                    if b_mat[r][j] != 0.0 {
+                for (j, coef) in b_mat[r].iter().enumerate() {
+                    if *coef != 0.0 {
                         ai.push(row);
                         aj.push(ui(k, j));
-                        av.push(-b_mat[r][j]);
+                        av.push(-coef);
                     }
                 }
                 b.push(rhs);
