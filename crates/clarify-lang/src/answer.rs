@@ -43,17 +43,68 @@ pub struct Facts {
 }
 
 const YES: &[&str] = &[
-    "yes", "yeah", "yep", "yup", "sure", "correct", "right", "exactly", "definitely",
-    "absolutely", "indeed", "affirmative", "certainly", "ok", "okay", "please", "yea", "aye",
+    "yes",
+    "yeah",
+    "yep",
+    "yup",
+    "sure",
+    "correct",
+    "right",
+    "exactly",
+    "definitely",
+    "absolutely",
+    "indeed",
+    "affirmative",
+    "certainly",
+    "ok",
+    "okay",
+    "please",
+    "yea",
+    "aye",
     "course",
 ];
-const NO: &[&str] = &["no", "nope", "nah", "not", "never", "negative", "wrong", "incorrect"];
+const NO: &[&str] = &[
+    "no",
+    "nope",
+    "nah",
+    "not",
+    "never",
+    "negative",
+    "wrong",
+    "incorrect",
+];
 const INDIFFERENT: &[&str] = &[
-    "not matter", "not really matter", "not care", "s fine", "s ok", "s okay",
-    "no preference", "either is fine", "either one is fine", "either way", "whatever",
-    "any time", "anytime", "whenever", "no rush", "no hurry", "no deadline", "no time limit",
-    "any order", "either order", "whichever", "up to you", "your call", "it fine", "is fine",
-    "that fine", "no problem", "not important", "not a problem", "not needed", "no need",
+    "not matter",
+    "not really matter",
+    "not care",
+    "s fine",
+    "s ok",
+    "s okay",
+    "no preference",
+    "either is fine",
+    "either one is fine",
+    "either way",
+    "whatever",
+    "any time",
+    "anytime",
+    "whenever",
+    "no rush",
+    "no hurry",
+    "no deadline",
+    "no time limit",
+    "any order",
+    "either order",
+    "whichever",
+    "up to you",
+    "your call",
+    "it fine",
+    "is fine",
+    "that fine",
+    "no problem",
+    "not important",
+    "not a problem",
+    "not needed",
+    "no need",
     "not necessary",
 ];
 const ORDINALS: &[(&str, usize)] = &[
@@ -91,25 +142,99 @@ pub fn parse(vocab: &Vocabulary, text: &str) -> Facts {
         ..Facts::default()
     };
     f.indifferent = INDIFFERENT.iter().any(|p| has_phrase(&t, p));
-    f.neither = ["neither", "none of them", "none of those", "not either", "nor"]
+    f.neither = [
+        "neither",
+        "none of them",
+        "none of those",
+        "not either",
+        "nor",
+    ]
+    .iter()
+    .any(|p| has_phrase(&t, p));
+    f.both = [
+        "both",
+        "all of them",
+        "all of those",
+        "every one",
+        "each of them",
+        "all three",
+        "all four",
+        "all",
+    ]
+    .iter()
+    .any(|p| has_phrase(&t, p));
+    f.one = [
+        "just one",
+        "any one",
+        "one is enough",
+        "one of them",
+        "only one",
+        "one will do",
+        "one would do",
+        "single one",
+        "either of them",
+        "either one",
+    ]
+    .iter()
+    .any(|p| has_phrase(&t, p));
+    f.repeat = [
+        "forever",
+        "over and over",
+        "again and again",
+        "keep coming",
+        "keep returning",
+        "keep going",
+        "repeatedly",
+        "keep visiting",
+        "indefinitely",
+        "every time",
+        "continuously",
+    ]
+    .iter()
+    .any(|p| has_phrase(&t, p));
+    f.once = ["once", "one time", "single visit", "one visit"]
         .iter()
-        .any(|p| has_phrase(&t, p));
-    f.both = ["both", "all of them", "all of those", "every one", "each of them", "all three", "all four", "all"]
-        .iter()
-        .any(|p| has_phrase(&t, p));
-    f.one = ["just one", "any one", "one is enough", "one of them", "only one", "one will do", "one would do", "single one", "either of them", "either one"]
-        .iter()
-        .any(|p| has_phrase(&t, p));
-    f.repeat = ["forever", "over and over", "again and again", "keep coming", "keep returning", "keep going", "repeatedly", "keep visiting", "indefinitely", "every time", "continuously"]
-        .iter()
-        .any(|p| has_phrase(&t, p));
-    f.once = ["once", "one time", "single visit", "one visit"].iter().any(|p| has_phrase(&t, p)) && !f.repeat;
-    f.no_stay = ["just touch", "no need to stay", "don stay", "not stay", "no stay", "move on", "right away", "straight away", "just pass", "just reach", "just go"]
-        .iter()
-        .any(|p| has_phrase(&t, p));
-    f.avoid_cue = ["stay away", "keep away", "avoid", "stay clear", "keep clear", "careful", "keep your distance", "steer clear", "don touch", "not touch", "don go near", "not go near", "keep off", "stay off", "not hit", "don hit", "don bump", "not bump", "keep out", "stay out"]
-        .iter()
-        .any(|p| has_phrase(&t, p.replace("don ", "not ").as_str()) || has_phrase(&t, p));
+        .any(|p| has_phrase(&t, p))
+        && !f.repeat;
+    f.no_stay = [
+        "just touch",
+        "no need to stay",
+        "don stay",
+        "not stay",
+        "no stay",
+        "move on",
+        "right away",
+        "straight away",
+        "just pass",
+        "just reach",
+        "just go",
+    ]
+    .iter()
+    .any(|p| has_phrase(&t, p));
+    f.avoid_cue = [
+        "stay away",
+        "keep away",
+        "avoid",
+        "stay clear",
+        "keep clear",
+        "careful",
+        "keep your distance",
+        "steer clear",
+        "don touch",
+        "not touch",
+        "don go near",
+        "not go near",
+        "keep off",
+        "stay off",
+        "not hit",
+        "don hit",
+        "don bump",
+        "not bump",
+        "keep out",
+        "stay out",
+    ]
+    .iter()
+    .any(|p| has_phrase(&t, p.replace("don ", "not ").as_str()) || has_phrase(&t, p));
     f.ordinal = ORDINALS
         .iter()
         .find(|(p, _)| has_phrase(&t, p))
@@ -176,27 +301,36 @@ pub fn interpret(vocab: &Vocabulary, contrast: &Contrast, facts: &Facts) -> Vec<
         return open_constraints(facts);
     }
     if let Some(goal) = &contrast.goal {
-        if contrast.question.attribute == "time_window" {
-            if let Some((lo, hi)) = facts.window {
-                let lo = vocab.snap(lo.unwrap_or(0.0));
-                let hi = vocab.snap(hi.unwrap_or(vocab.horizon));
-                let window = Interval::new(lo.min(hi), hi.max(lo));
-                return vec![Constraint::Window { goal: goal.clone(), window }];
-            }
+        if contrast.question.attribute == "time_window"
+            && let Some((lo, hi)) = facts.window
+        {
+            let lo = vocab.snap(lo.unwrap_or(0.0));
+            let hi = vocab.snap(hi.unwrap_or(vocab.horizon));
+            let window = Interval::new(lo.min(hi), hi.max(lo));
+            return vec![Constraint::Window {
+                goal: goal.clone(),
+                window,
+            }];
         }
         if contrast.question.attribute == "stay" {
             if let Some(d) = facts.stay.or(facts.window.and_then(|w| w.1)) {
-                return vec![Constraint::Stay { goal: goal.clone(), stay: Some(vocab.snap(d)) }];
+                return vec![Constraint::Stay {
+                    goal: goal.clone(),
+                    stay: Some(vocab.snap(d)),
+                }];
             }
             if facts.no_stay {
-                return vec![Constraint::Stay { goal: goal.clone(), stay: None }];
+                return vec![Constraint::Stay {
+                    goal: goal.clone(),
+                    stay: None,
+                }];
             }
         }
     }
-    if let Some(k) = facts.ordinal {
-        if let Some((_, c)) = contrast.options.get(k) {
-            return c.clone();
-        }
+    if let Some(k) = facts.ordinal
+        && let Some((_, c)) = contrast.options.get(k)
+    {
+        return c.clone();
     }
     if let Some(c) = from_mentions(contrast, facts) {
         return c;
@@ -211,7 +345,11 @@ pub fn interpret(vocab: &Vocabulary, contrast: &Contrast, facts: &Facts) -> Vec<
         "choice" if facts.one => return contrast.indifferent.clone(),
         "repeat" if facts.repeat || facts.once => {
             let k = if facts.repeat { 0 } else { 1 };
-            return contrast.options.get(k).map(|o| o.1.clone()).unwrap_or_default();
+            return contrast
+                .options
+                .get(k)
+                .map(|o| o.1.clone())
+                .unwrap_or_default();
         }
         "avoid" if facts.avoid_cue && facts.yes != Some(false) => return contrast.yes.clone(),
         _ => {}
@@ -231,7 +369,12 @@ pub fn interpret(vocab: &Vocabulary, contrast: &Contrast, facts: &Facts) -> Vec<
 pub fn open_constraints(facts: &Facts) -> Vec<Constraint> {
     let a = &facts.analysis;
     let mut out = Vec::new();
-    let top = |i: usize| a.mentions.get(i).and_then(|m| m.matches.first()).map(|x| x.id.clone());
+    let top = |i: usize| {
+        a.mentions
+            .get(i)
+            .and_then(|m| m.matches.first())
+            .map(|x| x.id.clone())
+    };
     for m in &a.mentions {
         let Some(best) = m.matches.first() else {
             continue;
@@ -245,19 +388,34 @@ pub fn open_constraints(facts: &Facts) -> Vec<Constraint> {
                     vec![best.id.as_str()]
                 };
                 for id in ids {
-                    out.push(Constraint::Avoid { id: id.to_string(), wanted: true });
+                    out.push(Constraint::Avoid {
+                        id: id.to_string(),
+                        wanted: true,
+                    });
                 }
             }
             Role::Goal => {
-                out.push(Constraint::Goal { id: best.id.clone(), wanted: true });
+                out.push(Constraint::Goal {
+                    id: best.id.clone(),
+                    wanted: true,
+                });
                 if let Some(w) = m.window {
-                    out.push(Constraint::Window { goal: best.id.clone(), window: w });
+                    out.push(Constraint::Window {
+                        goal: best.id.clone(),
+                        window: w,
+                    });
                 }
                 if let Some(d) = m.stay {
-                    out.push(Constraint::Stay { goal: best.id.clone(), stay: Some(d) });
+                    out.push(Constraint::Stay {
+                        goal: best.id.clone(),
+                        stay: Some(d),
+                    });
                 }
                 if a.repeat {
-                    out.push(Constraint::Repeat { goal: best.id.clone(), wanted: true });
+                    out.push(Constraint::Repeat {
+                        goal: best.id.clone(),
+                        wanted: true,
+                    });
                 }
             }
         }
@@ -298,45 +456,82 @@ fn from_mentions(contrast: &Contrast, facts: &Facts) -> Option<Vec<Constraint>> 
     if attribute == "order" {
         if let Some(&(e, _)) = a.before.first() {
             let first = &a.mentions[e].matches.first()?.id;
-            return contrast.options.iter().find(|(id, _)| id == first).map(|o| o.1.clone());
+            return contrast
+                .options
+                .iter()
+                .find(|(id, _)| id == first)
+                .map(|o| o.1.clone());
         }
-        let (_, id, _) = named.iter().find(|(_, id, _)| option_ids.contains(&id.as_str()))?;
+        let (_, id, _) = named
+            .iter()
+            .find(|(_, id, _)| option_ids.contains(&id.as_str()))?;
         // "the cafe first" names the earlier one; "the bank last" the later one
-        let words: Vec<&str> = a.mentions.iter().flat_map(|m| m.words.iter().map(String::as_str)).collect();
+        let words: Vec<&str> = a
+            .mentions
+            .iter()
+            .flat_map(|m| m.words.iter().map(String::as_str))
+            .collect();
         let later = facts.analysis.before.is_empty() && words.contains(&"last");
         let idx = option_ids.iter().position(|o| o == id)?;
         let idx = if later { 1 - idx.min(1) } else { idx };
         return contrast.options.get(idx).map(|o| o.1.clone());
     }
     if attribute == "avoid" {
-        let (_, id, role) = named.iter().find(|(_, id, _)| option_ids.contains(&id.as_str()))?;
+        let (_, id, role) = named
+            .iter()
+            .find(|(_, id, _)| option_ids.contains(&id.as_str()))?;
         let wanted = *role == Role::Avoid || facts.avoid_cue || facts.yes == Some(true);
         let wanted = wanted && facts.yes != Some(false) && !facts.indifferent;
-        return Some(vec![Constraint::Avoid { id: id.clone(), wanted }]);
+        return Some(vec![Constraint::Avoid {
+            id: id.clone(),
+            wanted,
+        }]);
     }
     if attribute != "object" {
         return None;
     }
-    let positive: Vec<&String> = named.iter().filter(|n| n.2 == Role::Goal).map(|n| &n.1).collect();
-    let negative: Vec<&String> = named.iter().filter(|n| n.2 == Role::Avoid).map(|n| &n.1).collect();
+    let positive: Vec<&String> = named
+        .iter()
+        .filter(|n| n.2 == Role::Goal)
+        .map(|n| &n.1)
+        .collect();
+    let negative: Vec<&String> = named
+        .iter()
+        .filter(|n| n.2 == Role::Avoid)
+        .map(|n| &n.1)
+        .collect();
     let mut out = Vec::new();
     for id in &negative {
-        out.push(Constraint::Goal { id: (*id).clone(), wanted: false });
+        out.push(Constraint::Goal {
+            id: (*id).clone(),
+            wanted: false,
+        });
     }
     if let Some(id) = positive.iter().find(|id| option_ids.contains(&id.as_str())) {
         if contrast.options.len() == 1 && facts.yes == Some(false) && negative.is_empty() {
             return Some(contrast.no.clone());
         }
-        let chosen = contrast.options.iter().find(|(o, _)| o == *id).map(|o| o.1.clone()).unwrap_or_default();
+        let chosen = contrast
+            .options
+            .iter()
+            .find(|(o, _)| o == *id)
+            .map(|o| o.1.clone())
+            .unwrap_or_default();
         out.extend(chosen);
         return Some(out);
     }
     if let Some(other) = positive.first() {
         // a referent outside the options: it is the goal, and the options are not
-        out.push(Constraint::Goal { id: (*other).clone(), wanted: true });
+        out.push(Constraint::Goal {
+            id: (*other).clone(),
+            wanted: true,
+        });
         for o in &option_ids {
             if o != other {
-                out.push(Constraint::Goal { id: o.to_string(), wanted: false });
+                out.push(Constraint::Goal {
+                    id: o.to_string(),
+                    wanted: false,
+                });
             }
         }
         return Some(out);

@@ -96,10 +96,10 @@ impl Aspects {
         match body {
             Node::G(stay, inner) if matches!(inner.as_ref(), Node::Goal(_)) => {
                 self.walk(inner, w);
-                if let (Node::Goal(x), Some(s)) = (inner.as_ref(), stay) {
-                    if let Some(g) = self.goals.get_mut(x) {
-                        g.stay = Some(s.hi);
-                    }
+                if let (Node::Goal(x), Some(s)) = (inner.as_ref(), stay)
+                    && let Some(g) = self.goals.get_mut(x)
+                {
+                    g.stay = Some(s.hi);
                 }
             }
             Node::And(parts) => {
@@ -196,8 +196,18 @@ impl Node {
                 Ltl::Not(inner) => Node::from_ltl(inner),
                 _ => Node::Not(b(a)),
             },
-            Ltl::And(..) => Node::And(flatten_ltl(f, true).into_iter().map(Node::from_ltl).collect()),
-            Ltl::Or(..) => Node::Or(flatten_ltl(f, false).into_iter().map(Node::from_ltl).collect()),
+            Ltl::And(..) => Node::And(
+                flatten_ltl(f, true)
+                    .into_iter()
+                    .map(Node::from_ltl)
+                    .collect(),
+            ),
+            Ltl::Or(..) => Node::Or(
+                flatten_ltl(f, false)
+                    .into_iter()
+                    .map(Node::from_ltl)
+                    .collect(),
+            ),
             Ltl::Finally(a) => Node::F(None, b(a)),
             Ltl::Globally(a) => Node::G(None, b(a)),
             Ltl::Until(l, r) | Ltl::WeakUntil(l, r) => Node::U(b(l), b(r)),
@@ -324,7 +334,11 @@ impl Difference {
 pub fn differences(best: &Aspects, challenger: &Aspects) -> Vec<Difference> {
     let mut out = Vec::new();
     let only = |a: &Aspects, b: &Aspects| -> Vec<String> {
-        a.goals.keys().filter(|k| !b.goals.contains_key(*k)).cloned().collect()
+        a.goals
+            .keys()
+            .filter(|k| !b.goals.contains_key(*k))
+            .cloned()
+            .collect()
     };
     let (ob, oc) = (only(best, challenger), only(challenger, best));
     if !ob.is_empty() || !oc.is_empty() {
@@ -437,7 +451,8 @@ fn canon_ltl(f: &Ltl) -> String {
     match f {
         Ltl::And(..) | Ltl::Or(..) => {
             let is_and = matches!(f, Ltl::And(..));
-            let mut parts: Vec<String> = flatten_ltl(f, is_and).into_iter().map(canon_ltl).collect();
+            let mut parts: Vec<String> =
+                flatten_ltl(f, is_and).into_iter().map(canon_ltl).collect();
             parts.sort();
             format!("{}({})", if is_and { "and" } else { "or" }, parts.join(","))
         }
@@ -470,10 +485,24 @@ mod tests {
     #[test]
     fn a_sequence_reads_back_as_goals_with_an_ordering() {
         let v = panda();
-        let a = Aspects::of(&spec(&v, &["blue_cube", "green_cylinder", "orange_cube_1"], Combine::Sequence, &["red_ball_1"]), &v);
+        let a = Aspects::of(
+            &spec(
+                &v,
+                &["blue_cube", "green_cylinder", "orange_cube_1"],
+                Combine::Sequence,
+                &["red_ball_1"],
+            ),
+            &v,
+        );
         assert_eq!(a.goals.len(), 3);
-        assert!(a.before.contains(&("blue_cube".into(), "green_cylinder".into())));
-        assert!(a.before.contains(&("green_cylinder".into(), "orange_cube_1".into())));
+        assert!(
+            a.before
+                .contains(&("blue_cube".into(), "green_cylinder".into()))
+        );
+        assert!(
+            a.before
+                .contains(&("green_cylinder".into(), "orange_cube_1".into()))
+        );
         assert!(a.avoid.contains("red_ball_1"));
     }
 
@@ -497,8 +526,16 @@ mod tests {
         let base = spec(&v, &["blue_cube", "green_cylinder"], Combine::All, &[]);
         let ordered = spec(&v, &["blue_cube", "green_cylinder"], Combine::Sequence, &[]);
         let either = spec(&v, &["blue_cube", "green_cylinder"], Combine::Any, &[]);
-        let safe = spec(&v, &["blue_cube", "green_cylinder"], Combine::All, &["red_ball_2"]);
-        let mut timed = Sketch::new(vec![Goal::new("blue_cube"), Goal::new("green_cylinder")], Combine::All);
+        let safe = spec(
+            &v,
+            &["blue_cube", "green_cylinder"],
+            Combine::All,
+            &["red_ball_2"],
+        );
+        let mut timed = Sketch::new(
+            vec![Goal::new("blue_cube"), Goal::new("green_cylinder")],
+            Combine::All,
+        );
         timed.goals[0].window = Some(Interval::new(0.0, 1.0));
         let timed = timed.compile(&v);
         let a = Aspects::of(&base, &v);
@@ -525,8 +562,18 @@ mod tests {
     #[test]
     fn canonical_keys_ignore_operand_order() {
         let v = panda();
-        let a = spec(&v, &["blue_cube", "green_cylinder"], Combine::All, &["red_ball_1"]);
-        let b = spec(&v, &["green_cylinder", "blue_cube"], Combine::All, &["red_ball_1"]);
+        let a = spec(
+            &v,
+            &["blue_cube", "green_cylinder"],
+            Combine::All,
+            &["red_ball_1"],
+        );
+        let b = spec(
+            &v,
+            &["green_cylinder", "blue_cube"],
+            Combine::All,
+            &["red_ball_1"],
+        );
         assert!(same_task(&a, &b));
         let c = spec(&v, &["green_cylinder", "blue_cube"], Combine::Sequence, &[]);
         assert!(!same_task(&a, &c));

@@ -117,7 +117,11 @@ pub struct SlotPolicy {
 
 impl SlotPolicy {
     /// Starts from the instruction's candidate set.
-    pub fn new(scene: &Scene, instruction: &str, config: &BaselineConfig) -> Result<Self, BoxError> {
+    pub fn new(
+        scene: &Scene,
+        instruction: &str,
+        config: &BaselineConfig,
+    ) -> Result<Self, BoxError> {
         let offline = OfflineConfig {
             seed: config.seed,
             ..OfflineConfig::default()
@@ -214,7 +218,9 @@ impl SlotPolicy {
         }
         let best = self.best().clone();
         let current = self.candidates.clone();
-        let next = self.lang.regenerate(&self.instruction, &[], &current, &best)?;
+        let next = self
+            .lang
+            .regenerate(&self.instruction, &[], &current, &best)?;
         if !next.is_empty() {
             self.candidates = next;
         }
@@ -235,7 +241,9 @@ fn waypoints(a: &Aspects) -> PlanRequest {
             .iter()
             .find(|g| {
                 !ordered.contains(g)
-                    && a.before.iter().all(|(e, l)| l != *g || ordered.contains(e) || !ids.contains(e))
+                    && a.before
+                        .iter()
+                        .all(|(e, l)| l != *g || ordered.contains(e) || !ids.contains(e))
             })
             .or_else(|| ids.iter().find(|g| !ordered.contains(g)))
             .cloned();
@@ -280,11 +288,11 @@ pub fn run_baseline<P>(
         if config.stop == StopRule::Approval {
             // a planner failure is a plan the user cannot approve
             last = plan(&policy.request(kind)).ok();
-            if let Some(p) = &last {
-                if user.approves(p)? {
-                    approved = true;
-                    break;
-                }
+            if let Some(p) = &last
+                && user.approves(p)?
+            {
+                approved = true;
+                break;
             }
         }
         if round >= config.budget {

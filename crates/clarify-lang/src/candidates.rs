@@ -169,7 +169,11 @@ fn goal_slots(
             .take(config.max_options)
             .map(|x| (x.id.clone(), x.score, Some(mi)))
             .collect();
-        if let Some(forced) = opts.iter().find(|o| wanted.contains(&o.0.as_str())).cloned() {
+        if let Some(forced) = opts
+            .iter()
+            .find(|o| wanted.contains(&o.0.as_str()))
+            .cloned()
+        {
             opts = vec![forced];
         }
         mention_slot[mi] = Some(slots.len());
@@ -215,7 +219,12 @@ fn goal_slots(
                 .map(|((id, _, mi), w)| {
                     let mention = mi.map(|m| &analysis.mentions[m]);
                     Option_ {
-                        goal: goal_with_timing(&id, mention.and_then(|m| m.window), mention.and_then(|m| m.stay), learned),
+                        goal: goal_with_timing(
+                            &id,
+                            mention.and_then(|m| m.window),
+                            mention.and_then(|m| m.stay),
+                            learned,
+                        ),
                         p: w / total,
                     }
                 })
@@ -288,7 +297,12 @@ fn structures(
     let map = |pairs: &[(usize, usize)]| -> Vec<(usize, usize)> {
         pairs
             .iter()
-            .filter_map(|&(a, b)| Some((mention_slot.get(a).copied()??, mention_slot.get(b).copied()??)))
+            .filter_map(|&(a, b)| {
+                Some((
+                    mention_slot.get(a).copied()??,
+                    mention_slot.get(b).copied()??,
+                ))
+            })
             .filter(|(a, b)| a != b)
             .collect()
     };
@@ -298,10 +312,10 @@ fn structures(
     let slot_of = |id: &str| slots.iter().position(|s| s.iter().any(|o| o.goal.id == id));
     let mut taught = Vec::new();
     for c in learned {
-        if let Constraint::Before { first, then } = c {
-            if let (Some(a), Some(b)) = (slot_of(first), slot_of(then)) {
-                taught.push((a, b));
-            }
+        if let Constraint::Before { first, then } = c
+            && let (Some(a), Some(b)) = (slot_of(first), slot_of(then))
+        {
+            taught.push((a, b));
         }
     }
     before.extend(taught.iter().copied());
@@ -342,7 +356,10 @@ fn structures(
     if !taught.is_empty() {
         out.push(all(taught, 0.3));
     }
-    if learned.iter().any(|c| matches!(c, Constraint::Choice { alternatives: true })) {
+    if learned
+        .iter()
+        .any(|c| matches!(c, Constraint::Choice { alternatives: true }))
+    {
         out.push(Structure {
             combine: Combine::Any,
             order: natural,
@@ -517,7 +534,11 @@ mod tests {
     #[test]
     fn the_city_example_reads_as_a_sequence_with_an_avoidance() {
         let v = Vocabulary::from_scene(&fixtures::city());
-        let c = propose(&v, "go to the bank and then the cafe on Main Street, but never pass the school", &[]);
+        let c = propose(
+            &v,
+            "go to the bank and then the cafe on Main Street, but never pass the school",
+            &[],
+        );
         let expected = Spec::Ltl(Ltl::and(
             Ltl::finally(Ltl::and(
                 Ltl::prop("bank_of_america"),
@@ -532,8 +553,14 @@ mod tests {
     fn learned_constraints_are_kept_by_every_candidate() {
         let v = Vocabulary::from_scene(&fixtures::panda());
         let learned = vec![
-            Constraint::Goal { id: "orange_cube_2".into(), wanted: true },
-            Constraint::Avoid { id: "red_ball_1".into(), wanted: true },
+            Constraint::Goal {
+                id: "orange_cube_2".into(),
+                wanted: true,
+            },
+            Constraint::Avoid {
+                id: "red_ball_1".into(),
+                wanted: true,
+            },
         ];
         let c = propose(&v, "reach the orange cube", &learned);
         assert!(!c.is_empty());
@@ -548,9 +575,18 @@ mod tests {
     fn a_goal_the_user_named_replaces_a_rejected_reading() {
         let v = Vocabulary::from_scene(&fixtures::panda());
         let learned = vec![
-            Constraint::Goal { id: "orange_cube_1".into(), wanted: false },
-            Constraint::Goal { id: "orange_cube_2".into(), wanted: false },
-            Constraint::Goal { id: "green_cylinder".into(), wanted: true },
+            Constraint::Goal {
+                id: "orange_cube_1".into(),
+                wanted: false,
+            },
+            Constraint::Goal {
+                id: "orange_cube_2".into(),
+                wanted: false,
+            },
+            Constraint::Goal {
+                id: "green_cylinder".into(),
+                wanted: true,
+            },
         ];
         let c = propose(&v, "reach the orange cube", &learned);
         let a = Aspects::of(&c[0].spec, &v);

@@ -6,7 +6,9 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum LangError {
     /// The instruction names nothing in the scene and the scene has no fallback goals.
-    #[error("nothing in the instruction `{instruction}` names an object of this scene; mention an object, region or landmark by name, colour, category or address")]
+    #[error(
+        "nothing in the instruction `{instruction}` names an object of this scene; mention an object, region or landmark by name, colour, category or address"
+    )]
     NothingGrounded {
         /// The instruction.
         instruction: String,

@@ -8,8 +8,19 @@ use crate::vocab::{Referent, STOP_WORDS, Vocabulary};
 
 /// Words that pick a referent by its position rather than by what it is.
 const POSITION_WORDS: &[&str] = &[
-    "left", "leftmost", "right", "rightmost", "front", "nearest", "closest", "near", "back",
-    "far", "farthest", "furthest", "rear",
+    "left",
+    "leftmost",
+    "right",
+    "rightmost",
+    "front",
+    "nearest",
+    "closest",
+    "near",
+    "back",
+    "far",
+    "farthest",
+    "furthest",
+    "rear",
 ];
 
 /// Minimum match score for a referent to be a candidate meaning at all.
@@ -40,7 +51,12 @@ pub fn content_words(words: &[String]) -> Vec<String> {
 pub fn ground_expression(vocab: &Vocabulary, words: &[String]) -> Vec<Match> {
     let content = content_words(words);
     // a position word is geometry unless the scene names it as an attribute (Panda `side`)
-    let described = |w: &str| vocab.referents.iter().any(|r| r.descriptors.iter().any(|d| d == w));
+    let described = |w: &str| {
+        vocab
+            .referents
+            .iter()
+            .any(|r| r.descriptors.iter().any(|d| d == w))
+    };
     let (position, descriptive): (Vec<String>, Vec<String>) = content
         .into_iter()
         .partition(|w| POSITION_WORDS.contains(&w.as_str()) && !described(w));
@@ -81,7 +97,9 @@ fn score(r: &Referent, words: &[String]) -> f64 {
         .sum();
     let base = matched / words.len() as f64;
     let full_name = !r.name_words.is_empty()
-        && r.name_words.iter().all(|n| words.iter().any(|w| word_similarity(w, n) >= 0.8));
+        && r.name_words
+            .iter()
+            .all(|n| words.iter().any(|w| word_similarity(w, n) >= 0.8));
     let name_bonus = if full_name { 0.1 } else { 0.0 };
     (base * 0.9 + name_bonus).min(1.0)
 }
@@ -136,29 +154,43 @@ pub fn describe(vocab: &Vocabulary, id: &str, others: &[String]) -> String {
         return format!("{article}{}", r.name);
     }
     for key in [
-        "size", "color", "colour", "owner", "side", "depth", "placement", "addr:street", "street",
-        "floor", "material", "room_number", "role",
+        "size",
+        "color",
+        "colour",
+        "owner",
+        "side",
+        "depth",
+        "placement",
+        "addr:street",
+        "street",
+        "floor",
+        "material",
+        "room_number",
+        "role",
     ] {
-        if let Some(v) = r.attr(key) {
-            if same_name.iter().all(|o| o.attr(key) != Some(v)) {
-                return match key {
-                    "size" | "color" | "colour" | "material" | "depth" => {
-                        format!("{article}{v} {}", r.name)
-                    }
-                    "side" if v == "middle" => format!("{article}{} in the middle", r.name),
-                    "side" => format!("{article}{} on the {v}", r.name),
-                    "placement" => format!("{article}{} {}", r.name, v.replace('_', " ")),
-                    "room_number" => format!("{article}{} in room {v}", r.name),
-                    "role" => format!("the {v}'s {}", r.name.to_lowercase()),
-                    "owner" => format!("{v}'s {}", r.name),
-                    "floor" => format!("{article}{} on floor {v}", r.name),
-                    _ => format!("{article}{} on {v}", r.name),
-                };
-            }
+        if let Some(v) = r.attr(key)
+            && same_name.iter().all(|o| o.attr(key) != Some(v))
+        {
+            return match key {
+                "size" | "color" | "colour" | "material" | "depth" => {
+                    format!("{article}{v} {}", r.name)
+                }
+                "side" if v == "middle" => format!("{article}{} in the middle", r.name),
+                "side" => format!("{article}{} on the {v}", r.name),
+                "placement" => format!("{article}{} {}", r.name, v.replace('_', " ")),
+                "room_number" => format!("{article}{} in room {v}", r.name),
+                "role" => format!("the {v}'s {}", r.name.to_lowercase()),
+                "owner" => format!("{v}'s {}", r.name),
+                "floor" => format!("{article}{} on floor {v}", r.name),
+                _ => format!("{article}{} on {v}", r.name),
+            };
         }
     }
     if let (Some(p), true) = (r.position, same_name.iter().all(|o| o.position.is_some())) {
-        let ys: Vec<f64> = same_name.iter().filter_map(|o| o.position.map(|q| q[1])).collect();
+        let ys: Vec<f64> = same_name
+            .iter()
+            .filter_map(|o| o.position.map(|q| q[1]))
+            .collect();
         if ys.iter().all(|&y| p[1] > y) {
             return format!("{article}{} on the left", r.name);
         }

@@ -139,7 +139,9 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
                 s.stay_verb = true;
             }
             // a new verb after an avoided referent starts a positive clause ("avoid X and go to Y")
-            if s.negated_since.is_some() && !matches!(w, "to" | "by" | "at" | "near" | "close" | "around") {
+            if s.negated_since.is_some()
+                && !matches!(w, "to" | "by" | "at" | "near" | "close" | "around")
+            {
                 s.negate = false;
                 s.avoid = false;
                 s.negated_since = None;
@@ -277,7 +279,10 @@ fn set_time(vocab: &Vocabulary, m: &mut Mention, cue: TimeCue, stay_verb: bool) 
         TimeCue::Window { lo, hi } => {
             // "after 1 s but before 3 s": a second phrase keeps the bound the first one set
             let (old_lo, old_hi) = m.window.map_or((None, None), |w| {
-                (Some(w.lo).filter(|&x| x > 0.0), Some(w.hi).filter(|&x| x < vocab.horizon))
+                (
+                    Some(w.lo).filter(|&x| x > 0.0),
+                    Some(w.hi).filter(|&x| x < vocab.horizon),
+                )
             });
             let lo = vocab.snap(lo.or(old_lo).unwrap_or(0.0));
             let hi = vocab.snap(hi.or(old_hi).unwrap_or(vocab.horizon));
@@ -299,7 +304,11 @@ fn flush(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan) {
         }
         return;
     }
-    let role = if s.negate || s.avoid { Role::Avoid } else { Role::Goal };
+    let role = if s.negate || s.avoid {
+        Role::Avoid
+    } else {
+        Role::Goal
+    };
     let idx = a.mentions.len();
     let mut m = Mention {
         words,
@@ -309,10 +318,10 @@ fn flush(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan) {
         stay: None,
         sentence: s.sentence,
     };
-    if role == Role::Goal {
-        if let Some(cue) = s.pending_time.take() {
-            set_time(vocab, &mut m, cue, s.stay_verb);
-        }
+    if role == Role::Goal
+        && let Some(cue) = s.pending_time.take()
+    {
+        set_time(vocab, &mut m, cue, s.stay_verb);
     }
     a.mentions.push(m);
     if role == Role::Avoid {
@@ -324,11 +333,7 @@ fn flush(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan) {
 
 /// Records the ordering cues that the new goal mention `idx` completes.
 fn relate(a: &mut Analysis, s: &mut Scan, idx: usize) {
-    let previous: Vec<usize> = a
-        .goal_indices()
-        .into_iter()
-        .filter(|&g| g < idx)
-        .collect();
+    let previous: Vec<usize> = a.goal_indices().into_iter().filter(|&g| g < idx).collect();
     if let Some(x) = s.until_of.take() {
         // "don't go to X until Y": X becomes a goal that waits for Y
         a.mentions[x].role = Role::Goal;
@@ -352,7 +357,11 @@ fn relate(a: &mut Analysis, s: &mut Scan, idx: usize) {
     } else if let Some(g) = s.after_of.take() {
         a.before.push((idx, g));
     } else if s.first {
-        let in_sentence: Vec<usize> = previous.iter().copied().filter(|&g| g >= s.sentence_start).collect();
+        let in_sentence: Vec<usize> = previous
+            .iter()
+            .copied()
+            .filter(|&g| g >= s.sentence_start)
+            .collect();
         if let Some(&g) = in_sentence.first() {
             a.before.push((idx, g));
         }
@@ -361,10 +370,10 @@ fn relate(a: &mut Analysis, s: &mut Scan, idx: usize) {
             s.then = false;
             return;
         }
-    } else if s.then || s.last {
-        if let Some(&g) = previous.last() {
-            a.before.push((g, idx));
-        }
+    } else if (s.then || s.last)
+        && let Some(&g) = previous.last()
+    {
+        a.before.push((g, idx));
     }
     s.then = false;
     s.last = false;
@@ -387,7 +396,8 @@ mod tests {
 
     #[test]
     fn then_orders_goals_and_never_marks_an_avoidance() {
-        let (_, a) = city("go to the bank and then the cafe on Main Street, but never pass the school");
+        let (_, a) =
+            city("go to the bank and then the cafe on Main Street, but never pass the school");
         assert_eq!(a.mentions.len(), 3);
         assert_eq!(top(&a, 0), "bank_of_america");
         assert_eq!(top(&a, 1), "blue_bottle");
@@ -432,7 +442,10 @@ mod tests {
     #[test]
     fn time_phrases_attach_to_their_goal() {
         let v = Vocabulary::from_scene(&fixtures::panda());
-        let a = analyse(&v, "reach the blue cube within 2 seconds and hold it there for 0.5 s");
+        let a = analyse(
+            &v,
+            "reach the blue cube within 2 seconds and hold it there for 0.5 s",
+        );
         assert_eq!(a.mentions[0].window, Some(Interval::new(0.0, 2.0)));
         assert_eq!(a.mentions[0].stay, Some(0.5));
         let b = analyse(&v, "Between 1 and 2 seconds, touch the green cylinder.");
@@ -442,7 +455,10 @@ mod tests {
     #[test]
     fn safety_words_without_a_referent_set_the_careful_flag() {
         let v = Vocabulary::from_scene(&fixtures::panda());
-        let a = analyse(&v, "carefully pick the blue cube, don't knock anything over");
+        let a = analyse(
+            &v,
+            "carefully pick the blue cube, don't knock anything over",
+        );
         assert!(a.careful);
         assert_eq!(a.mentions.len(), 1);
         let b = analyse(&v, "go to the blue cube and avoid the red balls");

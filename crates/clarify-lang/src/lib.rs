@@ -16,26 +16,26 @@
 //!   llm                      chat-completion backends with structured output
 //! ```
 
-pub mod grounding;
-pub mod text;
-pub mod vocab;
-pub mod aspects;
-pub mod sketch;
-pub mod instruction;
-pub mod llm;
-pub mod lexicon;
-pub mod timing;
-pub mod constraints;
-pub mod candidates;
-pub mod question;
 pub mod answer;
+pub mod aspects;
+pub mod candidates;
+pub mod constraints;
 pub mod error;
+pub mod grounding;
+pub mod instruction;
+pub mod lexicon;
+pub mod llm;
 pub mod offline;
+pub mod question;
+pub mod sketch;
+pub mod text;
+pub mod timing;
+pub mod vocab;
 
 pub use error::LangError;
 pub use offline::{OfflineConfig, OfflineLanguage};
-pub mod users;
 pub mod baselines;
+pub mod users;
 
 use clarify_bal::LanguageModule;
 use clarify_scene::Scene;
@@ -44,7 +44,10 @@ use clarify_scene::Scene;
 /// names are LLM backends from the configuration (see [`llm`]).
 pub fn language_for(scene: &Scene, name: &str) -> Result<Box<dyn LanguageModule>, LangError> {
     if name == "offline" {
-        return Ok(Box::new(OfflineLanguage::new(scene, OfflineConfig::default())));
+        return Ok(Box::new(OfflineLanguage::new(
+            scene,
+            OfflineConfig::default(),
+        )));
     }
     let backend = llm::LlmConfig::load()?.resolve(name)?;
     let client = llm::HttpLlm::new(backend)?;

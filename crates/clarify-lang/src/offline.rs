@@ -20,21 +20,12 @@ use crate::question::{Contrast, contrast};
 use crate::vocab::{Logic, Vocabulary};
 
 /// Settings of the offline module.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct OfflineConfig {
     /// Seed for the choice of question phrasings.
     pub seed: u64,
     /// Candidate construction limits.
     pub candidates: CandidateConfig,
-}
-
-impl Default for OfflineConfig {
-    fn default() -> Self {
-        OfflineConfig {
-            seed: 0,
-            candidates: CandidateConfig::default(),
-        }
-    }
 }
 
 /// The offline language module, bound to one scene.
@@ -98,7 +89,10 @@ impl OfflineLanguage {
 
     /// Builds (and remembers) the question for a contrast of two formulas.
     pub fn contrast(&mut self, best: &Spec, challenger: &Spec, round: usize) -> Contrast {
-        let (a, b) = (Aspects::of(best, &self.vocab), Aspects::of(challenger, &self.vocab));
+        let (a, b) = (
+            Aspects::of(best, &self.vocab),
+            Aspects::of(challenger, &self.vocab),
+        );
         let diffs = differences(&a, &b);
         let fresh = diffs
             .iter()
@@ -126,7 +120,12 @@ impl LanguageModule for OfflineLanguage {
         self.ensure_analysis(instruction);
         self.learned.clear();
         self.asked.clear();
-        let c = build(&self.vocab, &self.analysis, &self.learned, self.config.candidates);
+        let c = build(
+            &self.vocab,
+            &self.analysis,
+            &self.learned,
+            self.config.candidates,
+        );
         if c.is_empty() {
             return Err(Box::new(LangError::NothingGrounded {
                 instruction: instruction.to_string(),
@@ -156,7 +155,10 @@ impl LanguageModule for OfflineLanguage {
             None => self.contrast(best, challenger, self.asked.len()),
         };
         let taught = self.learn_from(&c, answer);
-        let (a, b) = (Aspects::of(best, &self.vocab), Aspects::of(challenger, &self.vocab));
+        let (a, b) = (
+            Aspects::of(best, &self.vocab),
+            Aspects::of(challenger, &self.vocab),
+        );
         Ok((utility(&taught, &a), utility(&taught, &b)))
     }
 
@@ -168,7 +170,12 @@ impl LanguageModule for OfflineLanguage {
         challenger: &Spec,
     ) -> Result<Vec<Candidate>, BoxError> {
         self.ensure_analysis(instruction);
-        let mut out = build(&self.vocab, &self.analysis, &self.learned, self.config.candidates);
+        let mut out = build(
+            &self.vocab,
+            &self.analysis,
+            &self.learned,
+            self.config.candidates,
+        );
         let mut keys: Vec<String> = out.iter().map(|c| canonical(&c.spec)).collect();
         for c in current {
             let a = Aspects::of(&c.spec, &self.vocab);
@@ -215,9 +222,11 @@ pub fn ground_spec(vocab: &Vocabulary, spec: &Spec) -> Option<Spec> {
 /// Why a specification does not fit a scene, for repair prompts and error messages.
 pub fn grounding_error(vocab: &Vocabulary, spec: &Spec) -> Option<String> {
     match (vocab.logic, spec) {
-        (Logic::Ltl, Spec::Stl(_)) => return Some("this scene needs an LTL formula over landmark ids".into()),
+        (Logic::Ltl, Spec::Stl(_)) => {
+            return Some("this scene needs an LTL formula over landmark ids".into());
+        }
         (Logic::StlReach | Logic::StlAt, Spec::Ltl(_)) => {
-            return Some("this scene needs an STL formula with time bounds".into())
+            return Some("this scene needs an STL formula with time bounds".into());
         }
         (Logic::Ltl, Spec::Ltl(f)) => {
             if let Some(p) = f.props().into_iter().find(|p| vocab.get(p).is_none()) {
@@ -230,10 +239,14 @@ pub fn grounding_error(vocab: &Vocabulary, spec: &Spec) -> Option<String> {
             }
             let mut bad = None;
             f.visit(&mut |g| {
-                if let Formula::Eventually(i, _) | Formula::Always(i, _) | Formula::Until(i, _, _) = g {
-                    if i.lo > vocab.horizon + 1e-9 {
-                        bad = Some(format!("the bound {} lies past the horizon of {} s", i.lo, vocab.horizon));
-                    }
+                if let Formula::Eventually(i, _) | Formula::Always(i, _) | Formula::Until(i, _, _) =
+                    g
+                    && i.lo > vocab.horizon + 1e-9
+                {
+                    bad = Some(format!(
+                        "the bound {} lies past the horizon of {} s",
+                        i.lo, vocab.horizon
+                    ));
                 }
             });
             if bad.is_some() {
@@ -266,8 +279,16 @@ fn snap_stl(vocab: &Vocabulary, f: &Formula) -> Option<Formula> {
         Formula::True | Formula::False | Formula::Pred(_) => f.clone(),
         Formula::Not(a) => Formula::Not(b(a)?),
         Formula::Next(a) => Formula::Next(b(a)?),
-        Formula::And(v) => Formula::And(v.iter().map(|x| snap_stl(vocab, x)).collect::<Option<_>>()?),
-        Formula::Or(v) => Formula::Or(v.iter().map(|x| snap_stl(vocab, x)).collect::<Option<_>>()?),
+        Formula::And(v) => Formula::And(
+            v.iter()
+                .map(|x| snap_stl(vocab, x))
+                .collect::<Option<_>>()?,
+        ),
+        Formula::Or(v) => Formula::Or(
+            v.iter()
+                .map(|x| snap_stl(vocab, x))
+                .collect::<Option<_>>()?,
+        ),
         Formula::Implies(x, y) => Formula::Implies(b(x)?, b(y)?),
         Formula::Iff(x, y) => Formula::Iff(b(x)?, b(y)?),
         Formula::Eventually(i, a) => Formula::Eventually(snap_interval(vocab, i)?, b(a)?),

@@ -91,7 +91,10 @@ pub fn window_words(w: Option<Interval>, horizon: f64) -> String {
 }
 
 fn trim(x: f64) -> String {
-    seconds(x).trim_end_matches(" seconds").trim_end_matches(" second").to_string()
+    seconds(x)
+        .trim_end_matches(" seconds")
+        .trim_end_matches(" second")
+        .to_string()
 }
 
 /// Builds the question for the most important difference between `best` and `challenger`.
@@ -110,16 +113,25 @@ pub fn contrast(
         } => object_question(vocab, difference, &only_best, &only_challenger, v, rng),
         Difference::Avoid { id, .. } => {
             let z = describe(vocab, &id, &[]);
-            let t = pick(rng, &[
-                "Should I keep away from {z} the whole time?",
-                "Do I need to stay clear of {z}?",
-                "Is it important to avoid {z}?",
-                "Should I steer around {z}, or is it fine to pass close to it?",
-                "Must I keep my distance from {z}?",
-            ]);
+            let t = pick(
+                rng,
+                &[
+                    "Should I keep away from {z} the whole time?",
+                    "Do I need to stay clear of {z}?",
+                    "Is it important to avoid {z}?",
+                    "Should I steer around {z}, or is it fine to pass close to it?",
+                    "Must I keep my distance from {z}?",
+                ],
+            );
             let mut c = Contrast::new(difference, fill(t, &[("{z}", &z)]));
-            c.yes = vec![Constraint::Avoid { id: id.clone(), wanted: true }];
-            c.no = vec![Constraint::Avoid { id: id.clone(), wanted: false }];
+            c.yes = vec![Constraint::Avoid {
+                id: id.clone(),
+                wanted: true,
+            }];
+            c.no = vec![Constraint::Avoid {
+                id: id.clone(),
+                wanted: false,
+            }];
             c.indifferent = c.no.clone();
             c.options = vec![(id.clone(), c.yes.clone())];
             c
@@ -128,56 +140,101 @@ pub fn contrast(
             let others = [first.clone(), then.clone()];
             let a = describe(vocab, &first, &others);
             let b = describe(vocab, &then, &others);
-            let t = pick(rng, &[
-                "Which should come first: {a} or {b}?",
-                "Should I {v} {a} before {b}?",
-                "Does {a} have to come before {b}?",
-                "In what order: {a} first, or {b} first?",
-                "Do you want me to {v} {a} first and only then {b}?",
-            ]);
+            let t = pick(
+                rng,
+                &[
+                    "Which should come first: {a} or {b}?",
+                    "Should I {v} {a} before {b}?",
+                    "Does {a} have to come before {b}?",
+                    "In what order: {a} first, or {b} first?",
+                    "Do you want me to {v} {a} first and only then {b}?",
+                ],
+            );
             let text = fill(t, &[("{a}", &a), ("{b}", &b), ("{v}", v)]);
             let mut c = Contrast::new(difference, text);
-            let ab = Constraint::Before { first: first.clone(), then: then.clone() };
-            let ba = Constraint::Before { first: then.clone(), then: first.clone() };
+            let ab = Constraint::Before {
+                first: first.clone(),
+                then: then.clone(),
+            };
+            let ba = Constraint::Before {
+                first: then.clone(),
+                then: first.clone(),
+            };
             c.yes = vec![ab.clone()];
-            c.no = vec![Constraint::NotBefore { first: first.clone(), then: then.clone() }];
+            c.no = vec![Constraint::NotBefore {
+                first: first.clone(),
+                then: then.clone(),
+            }];
             c.options = vec![(first.clone(), vec![ab]), (then.clone(), vec![ba])];
             c.indifferent = vec![
-                Constraint::NotBefore { first: first.clone(), then: then.clone() },
-                Constraint::NotBefore { first: then, then: first },
+                Constraint::NotBefore {
+                    first: first.clone(),
+                    then: then.clone(),
+                },
+                Constraint::NotBefore {
+                    first: then,
+                    then: first,
+                },
             ];
             c
         }
-        Difference::Window { goal, best: wb, challenger: wc } => {
+        Difference::Window {
+            goal,
+            best: wb,
+            challenger: wc,
+        } => {
             let g = describe(vocab, &goal, &[]);
-            let (x, y) = (window_words(wb, vocab.horizon), window_words(wc, vocab.horizon));
-            let t = pick(rng, &[
-                "When should I {v} {g}: {x}, or {y}?",
-                "Is there a deadline for {g}? Should it be {x}, or {y}?",
-                "How soon do you need me at {g} — {x} or {y}?",
-                "Timing question: {g} {x}, or {y}?",
-            ]);
+            let (x, y) = (
+                window_words(wb, vocab.horizon),
+                window_words(wc, vocab.horizon),
+            );
+            let t = pick(
+                rng,
+                &[
+                    "When should I {v} {g}: {x}, or {y}?",
+                    "Is there a deadline for {g}? Should it be {x}, or {y}?",
+                    "How soon do you need me at {g} — {x} or {y}?",
+                    "Timing question: {g} {x}, or {y}?",
+                ],
+            );
             let text = fill(t, &[("{g}", &g), ("{x}", &x), ("{y}", &y), ("{v}", v)]);
             let mut c = Contrast::new(difference, text);
             let whole = Interval::new(0.0, vocab.horizon);
-            let as_c = |w: Option<Interval>| Constraint::Window { goal: goal.clone(), window: w.unwrap_or(whole) };
+            let as_c = |w: Option<Interval>| Constraint::Window {
+                goal: goal.clone(),
+                window: w.unwrap_or(whole),
+            };
             c.options = vec![(x, vec![as_c(wb)]), (y, vec![as_c(wc)])];
             c.indifferent = vec![as_c(None)];
             c.goal = Some(goal);
             c
         }
-        Difference::Stay { goal, best: sb, challenger: sc } => {
+        Difference::Stay {
+            goal,
+            best: sb,
+            challenger: sc,
+        } => {
             let g = describe(vocab, &goal, &[]);
-            let words = |s: Option<f64>| s.map_or("just touch it and move on".to_string(), |d| format!("stay there for {}", seconds(d)));
+            let words = |s: Option<f64>| {
+                s.map_or("just touch it and move on".to_string(), |d| {
+                    format!("stay there for {}", seconds(d))
+                })
+            };
             let (x, y) = (words(sb), words(sc));
-            let t = pick(rng, &[
-                "At {g}, should I {x}, or {y}?",
-                "How long should I stay at {g}: {x}, or {y}?",
-                "Once I'm at {g}, do you want me to {x} or to {y}?",
-            ]);
+            let t = pick(
+                rng,
+                &[
+                    "At {g}, should I {x}, or {y}?",
+                    "How long should I stay at {g}: {x}, or {y}?",
+                    "Once I'm at {g}, do you want me to {x} or to {y}?",
+                ],
+            );
             let text = fill(t, &[("{g}", &g), ("{x}", &x), ("{y}", &y)]);
             let mut c = Contrast::new(difference, text);
-            let as_c = |s: Option<f64>| Constraint::Stay { goal: goal.clone(), stay: s };
+            let as_c = |s: Option<f64>| Constraint::Stay {
+                goal: goal.clone(),
+                stay: s,
+            };
             c.options = vec![(x, vec![as_c(sb)]), (y, vec![as_c(sc)])];
             let longer = match (sb, sc) {
                 (Some(x), Some(y)) => Some(x.max(y)),
@@ -189,7 +246,12 @@ pub fn contrast(
             c
         }
         Difference::Choice { .. } => {
-            let goals: Vec<String> = best.goals.keys().chain(challenger.goals.keys()).cloned().collect();
+            let goals: Vec<String> = best
+                .goals
+                .keys()
+                .chain(challenger.goals.keys())
+                .cloned()
+                .collect();
             let mut names: Vec<String> = Vec::new();
             for gid in &goals {
                 let d = describe(vocab, gid, &goals);
@@ -198,32 +260,57 @@ pub fn contrast(
                 }
             }
             let list = names.join(" and ");
-            let t = pick(rng, &[
-                "Do you need me to {v} all of them ({list}), or is any one of them enough?",
-                "Should I {v} every one of {list}, or would just one do?",
-                "Is one of {list} enough, or do you need all of them?",
-            ]);
+            let t = pick(
+                rng,
+                &[
+                    "Do you need me to {v} all of them ({list}), or is any one of them enough?",
+                    "Should I {v} every one of {list}, or would just one do?",
+                    "Is one of {list} enough, or do you need all of them?",
+                ],
+            );
             let text = fill(t, &[("{list}", &list), ("{v}", v)]);
             let mut c = Contrast::new(difference, text);
-            let all = vec![Constraint::Choice { alternatives: false }];
+            let all = vec![Constraint::Choice {
+                alternatives: false,
+            }];
             let one = vec![Constraint::Choice { alternatives: true }];
             c.both = all.clone();
-            c.options = vec![("all of them".into(), all.clone()), ("one of them".into(), one.clone())];
-            c.yes = if t.starts_with("Is one") { one.clone() } else { all };
-            c.no = if t.starts_with("Is one") { c.both.clone() } else { one.clone() };
+            c.options = vec![
+                ("all of them".into(), all.clone()),
+                ("one of them".into(), one.clone()),
+            ];
+            c.yes = if t.starts_with("Is one") {
+                one.clone()
+            } else {
+                all
+            };
+            c.no = if t.starts_with("Is one") {
+                c.both.clone()
+            } else {
+                one.clone()
+            };
             c.indifferent = one;
             c
         }
         Difference::Repeat { goal, .. } => {
             let g = describe(vocab, &goal, &[]);
-            let t = pick(rng, &[
-                "Should I keep coming back to {g} over and over, or is once enough?",
-                "Do you want me to visit {g} repeatedly, forever?",
-                "Is one visit to {g} enough, or should I keep returning?",
-            ]);
+            let t = pick(
+                rng,
+                &[
+                    "Should I keep coming back to {g} over and over, or is once enough?",
+                    "Do you want me to visit {g} repeatedly, forever?",
+                    "Is one visit to {g} enough, or should I keep returning?",
+                ],
+            );
             let mut c = Contrast::new(difference, fill(t, &[("{g}", &g)]));
-            let yes = vec![Constraint::Repeat { goal: goal.clone(), wanted: true }];
-            let no = vec![Constraint::Repeat { goal: goal.clone(), wanted: false }];
+            let yes = vec![Constraint::Repeat {
+                goal: goal.clone(),
+                wanted: true,
+            }];
+            let no = vec![Constraint::Repeat {
+                goal: goal.clone(),
+                wanted: false,
+            }];
             if t.starts_with("Is one") {
                 c.yes = no.clone();
                 c.no = yes.clone();
@@ -253,36 +340,63 @@ fn object_question(
         (Some(x), Some(y)) => {
             let both = [x.clone(), y.clone()];
             let (dx, dy) = (describe(vocab, x, &both), describe(vocab, y, &both));
-            let t = pick(rng, &[
-                "Which one did you mean: {x} or {y}?",
-                "Just to check, should I {v} {x} or {y}?",
-                "Do you want me to {v} {x}, or {y}?",
-                "I see more than one match. Is it {x} or {y}?",
-                "Did you mean {x}, or rather {y}?",
-            ]);
+            let t = pick(
+                rng,
+                &[
+                    "Which one did you mean: {x} or {y}?",
+                    "Just to check, should I {v} {x} or {y}?",
+                    "Do you want me to {v} {x}, or {y}?",
+                    "I see more than one match. Is it {x} or {y}?",
+                    "Did you mean {x}, or rather {y}?",
+                ],
+            );
             let text = fill(t, &[("{x}", &dx), ("{y}", &dy), ("{v}", v)]);
             let mut c = Contrast::new(difference, text);
-            let gx = Constraint::Goal { id: x.clone(), wanted: true };
-            let gy = Constraint::Goal { id: y.clone(), wanted: true };
-            let nx = Constraint::Goal { id: x.clone(), wanted: false };
-            let ny = Constraint::Goal { id: y.clone(), wanted: false };
-            c.options = vec![(x.clone(), vec![gx.clone(), ny.clone()]), (y.clone(), vec![gy.clone(), nx.clone()])];
+            let gx = Constraint::Goal {
+                id: x.clone(),
+                wanted: true,
+            };
+            let gy = Constraint::Goal {
+                id: y.clone(),
+                wanted: true,
+            };
+            let nx = Constraint::Goal {
+                id: x.clone(),
+                wanted: false,
+            };
+            let ny = Constraint::Goal {
+                id: y.clone(),
+                wanted: false,
+            };
+            c.options = vec![
+                (x.clone(), vec![gx.clone(), ny.clone()]),
+                (y.clone(), vec![gy.clone(), nx.clone()]),
+            ];
             c.neither = vec![nx, ny];
             c.both = vec![gx, gy];
             c
         }
         (Some(x), None) | (None, Some(x)) => {
             let dx = describe(vocab, x, &[]);
-            let t = pick(rng, &[
-                "Should I also {v} {x}?",
-                "Do you want me to {v} {x} as well?",
-                "Is {x} part of the task too?",
-                "Does the task include {x}?",
-            ]);
+            let t = pick(
+                rng,
+                &[
+                    "Should I also {v} {x}?",
+                    "Do you want me to {v} {x} as well?",
+                    "Is {x} part of the task too?",
+                    "Does the task include {x}?",
+                ],
+            );
             let text = fill(t, &[("{x}", &dx), ("{v}", v)]);
             let mut c = Contrast::new(difference, text);
-            c.yes = vec![Constraint::Goal { id: x.clone(), wanted: true }];
-            c.no = vec![Constraint::Goal { id: x.clone(), wanted: false }];
+            c.yes = vec![Constraint::Goal {
+                id: x.clone(),
+                wanted: true,
+            }];
+            c.no = vec![Constraint::Goal {
+                id: x.clone(),
+                wanted: false,
+            }];
             c.options = vec![(x.clone(), c.yes.clone())];
             c.neither = c.no.clone();
             c
@@ -294,11 +408,14 @@ fn object_question(
 /// An open question (the LM baselines' free-form clarification when no slot is uncertain):
 /// whatever the answer says is read as constraints directly.
 pub fn open_question(rng: &mut impl Rng) -> Contrast {
-    let t = pick(rng, &[
-        "Is there anything else I should know, like timing, order, or things to stay away from?",
-        "Did I miss anything? For example a deadline, an order, or something to avoid?",
-        "Anything else about how I should do this?",
-    ]);
+    let t = pick(
+        rng,
+        &[
+            "Is there anything else I should know, like timing, order, or things to stay away from?",
+            "Did I miss anything? For example a deadline, an order, or something to avoid?",
+            "Anything else about how I should do this?",
+        ],
+    );
     let mut c = Contrast::new(Difference::Same, t.to_string());
     c.question.attribute = "open".into();
     c
@@ -312,7 +429,11 @@ pub fn summary(vocab: &Vocabulary, a: &Aspects) -> String {
         .map(|g| {
             let w = a.goals.get(g).and_then(|x| x.window);
             let when = window_words(w, vocab.horizon);
-            let when = if when == "at any time" { String::new() } else { format!(" {when}") };
+            let when = if when == "at any time" {
+                String::new()
+            } else {
+                format!(" {when}")
+            };
             format!("go to {}{when}", describe(vocab, g, &[]))
         })
         .collect();

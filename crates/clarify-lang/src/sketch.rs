@@ -141,7 +141,10 @@ impl Sketch {
             .precedences
             .iter()
             .map(|(earlier, later)| {
-                Ltl::until(Ltl::not(Ltl::prop(later.clone())), Ltl::prop(earlier.clone()))
+                Ltl::until(
+                    Ltl::not(Ltl::prop(later.clone())),
+                    Ltl::prop(earlier.clone()),
+                )
             })
             .collect();
         let earlier: Vec<&str> = self.precedences.iter().map(|(e, _)| e.as_str()).collect();

@@ -51,8 +51,18 @@ pub fn tokens(text: &str) -> Vec<String> {
 fn is_contraction_stem(w: &str) -> bool {
     matches!(
         w,
-        "don" | "doesn" | "didn" | "won" | "shouldn" | "mustn" | "can" | "isn" | "aren" | "haven"
-            | "wouldn" | "couldn"
+        "don"
+            | "doesn"
+            | "didn"
+            | "won"
+            | "shouldn"
+            | "mustn"
+            | "can"
+            | "isn"
+            | "aren"
+            | "haven"
+            | "wouldn"
+            | "couldn"
     )
 }
 

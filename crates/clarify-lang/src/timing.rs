@@ -102,48 +102,62 @@ fn starts_with(t: &[String], i: usize, phrase: &str) -> Option<usize> {
 /// Reads a time phrase starting at token `i`: what it says and how many tokens it spans.
 pub fn time_at(t: &[String], i: usize, dt: f64) -> Option<(TimeCue, usize)> {
     for lead in ["between", "from"] {
-        if let Some(k) = starts_with(t, i, lead) {
-            if let Some(r) = range(t, i + k, dt, false) {
-                return Some((r.0, k + r.1));
-            }
+        if let Some(k) = starts_with(t, i, lead)
+            && let Some(r) = range(t, i + k, dt, false)
+        {
+            return Some((r.0, k + r.1));
         }
     }
     if let Some(r) = range(t, i, dt, true) {
         return Some(r);
     }
-    if let Some(k) = starts_with(t, i, "for") {
-        if let Some((d, n, has_unit)) = duration(t, i + k, dt) {
-            if has_unit {
-                return Some((TimeCue::Stay(d), k + n));
-            }
-        }
+    if let Some(k) = starts_with(t, i, "for")
+        && let Some((d, n, has_unit)) = duration(t, i + k, dt)
+        && has_unit
+    {
+        return Some((TimeCue::Stay(d), k + n));
     }
     for (lead, needs_unit) in UPPER {
-        if let Some(k) = starts_with(t, i, lead) {
-            if let Some((d, n, has_unit)) = duration(t, i + k, dt) {
-                if has_unit || !needs_unit {
-                    let cue = TimeCue::Window { lo: None, hi: Some(d) };
-                    return Some((cue, k + n));
-                }
-            }
+        if let Some(k) = starts_with(t, i, lead)
+            && let Some((d, n, has_unit)) = duration(t, i + k, dt)
+            && (has_unit || !needs_unit)
+        {
+            let cue = TimeCue::Window {
+                lo: None,
+                hi: Some(d),
+            };
+            return Some((cue, k + n));
         }
     }
     for (lead, needs_unit) in LOWER {
-        if let Some(k) = starts_with(t, i, lead) {
-            if let Some((d, n, has_unit)) = duration(t, i + k, dt) {
-                if has_unit || !needs_unit {
-                    let cue = TimeCue::Window { lo: Some(d), hi: None };
-                    return Some((cue, k + n));
-                }
-            }
+        if let Some(k) = starts_with(t, i, lead)
+            && let Some((d, n, has_unit)) = duration(t, i + k, dt)
+            && (has_unit || !needs_unit)
+        {
+            let cue = TimeCue::Window {
+                lo: Some(d),
+                hi: None,
+            };
+            return Some((cue, k + n));
         }
     }
-    for lead in ["at around", "at about", "for about", "for around", "about", "around", "at"] {
-        if let Some(k) = starts_with(t, i, lead) {
-            if let Some((d, n, true)) = duration(t, i + k, dt) {
-                let cue = TimeCue::Window { lo: Some(d), hi: Some(d) };
-                return Some((cue, k + n));
-            }
+    for lead in [
+        "at around",
+        "at about",
+        "for about",
+        "for around",
+        "about",
+        "around",
+        "at",
+    ] {
+        if let Some(k) = starts_with(t, i, lead)
+            && let Some((d, n, true)) = duration(t, i + k, dt)
+        {
+            let cue = TimeCue::Window {
+                lo: Some(d),
+                hi: Some(d),
+            };
+            return Some((cue, k + n));
         }
     }
     None
@@ -164,7 +178,11 @@ fn range(t: &[String], j: usize, dt: f64, need_unit: bool) -> Option<(TimeCue, u
     let a = if unit_a || !unit_b {
         a
     } else {
-        let scale = if b != 0.0 { b / number_part(t, j + na + 1).unwrap_or(b) } else { 1.0 };
+        let scale = if b != 0.0 {
+            b / number_part(t, j + na + 1).unwrap_or(b)
+        } else {
+            1.0
+        };
         a * scale
     };
     let (lo, hi) = if a <= b { (a, b) } else { (b, a) };

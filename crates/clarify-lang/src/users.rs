@@ -30,7 +30,10 @@ pub struct UserConfig {
 
 impl Default for UserConfig {
     fn default() -> Self {
-        UserConfig { seed: 0, noise: 0.0 }
+        UserConfig {
+            seed: 0,
+            noise: 0.0,
+        }
     }
 }
 
@@ -97,17 +100,21 @@ impl<P> RuleUser<P> {
     fn mentioned(&self, text: &str) -> Vec<String> {
         let mut out: Vec<String> = Vec::new();
         for m in analyse(&self.vocab, text).mentions {
-            if let Some(best) = m.matches.first() {
-                if !out.contains(&best.id) {
-                    out.push(best.id.clone());
-                }
+            if let Some(best) = m.matches.first()
+                && !out.contains(&best.id)
+            {
+                out.push(best.id.clone());
             }
         }
         out
     }
 
     fn pick(&mut self, options: &[&str]) -> String {
-        options.choose(&mut self.rng).copied().unwrap_or("").to_string()
+        options
+            .choose(&mut self.rng)
+            .copied()
+            .unwrap_or("")
+            .to_string()
     }
 
     fn decorate(&mut self, core: String) -> String {
@@ -127,15 +134,29 @@ impl<P> RuleUser<P> {
 
     fn object(&mut self, mentioned: &[String], noisy: bool) -> String {
         let goals = self.truth.goal_ids();
-        let inside: Vec<String> = mentioned.iter().filter(|m| goals.contains(m)).cloned().collect();
+        let inside: Vec<String> = mentioned
+            .iter()
+            .filter(|m| goals.contains(m))
+            .cloned()
+            .collect();
         if mentioned.len() == 1 {
             let yes = inside.len() == 1;
             let yes = yes != noisy;
             let d = describe(&self.vocab, &mentioned[0], &[]);
             return if yes {
-                self.pick(&["Yes.", "Yes, please.", "Yes, that one too.", "Yep, include it."])
+                self.pick(&[
+                    "Yes.",
+                    "Yes, please.",
+                    "Yes, that one too.",
+                    "Yep, include it.",
+                ])
             } else {
-                let t = self.pick(&["No, not {d}.", "No.", "No, leave {d} out.", "Nope, skip that one."]);
+                let t = self.pick(&[
+                    "No, not {d}.",
+                    "No.",
+                    "No, leave {d} out.",
+                    "Nope, skip that one.",
+                ]);
                 t.replace("{d}", &d)
             };
         }
@@ -147,7 +168,14 @@ impl<P> RuleUser<P> {
         match choice {
             Some(id) => {
                 let d = describe(&self.vocab, &id, mentioned);
-                let t = self.pick(&["{d}.", "I meant {d}.", "{d}, please.", "The one I want is {d}.", "Definitely {d}.", "Go for {d}."]);
+                let t = self.pick(&[
+                    "{d}.",
+                    "I meant {d}.",
+                    "{d}, please.",
+                    "The one I want is {d}.",
+                    "Definitely {d}.",
+                    "Go for {d}.",
+                ]);
                 capitalise(&t.replace("{d}", &d))
             }
             None => {
@@ -165,7 +193,11 @@ impl<P> RuleUser<P> {
                 match target {
                     Some(g) => {
                         let d = describe(&self.vocab, &g, &[]);
-                        let t = self.pick(&["Neither, I meant {d}.", "Neither of those. It's {d}.", "None of them, {d}."]);
+                        let t = self.pick(&[
+                            "Neither, I meant {d}.",
+                            "Neither of those. It's {d}.",
+                            "None of them, {d}.",
+                        ]);
                         t.replace("{d}", &d)
                     }
                     None => "Neither.".into(),
@@ -180,9 +212,20 @@ impl<P> RuleUser<P> {
         };
         let yes = self.truth.avoid.contains(z) != noisy;
         if yes {
-            self.pick(&["Yes, keep away from it.", "Yes, please stay clear of it.", "Yes.", "Definitely, avoid it.", "Yes, be careful around it."])
+            self.pick(&[
+                "Yes, keep away from it.",
+                "Yes, please stay clear of it.",
+                "Yes.",
+                "Definitely, avoid it.",
+                "Yes, be careful around it.",
+            ])
         } else {
-            self.pick(&["No, that's fine.", "No, it doesn't matter.", "No.", "No need, it's not a problem."])
+            self.pick(&[
+                "No, that's fine.",
+                "No, it doesn't matter.",
+                "No.",
+                "No need, it's not a problem.",
+            ])
         }
     }
 
@@ -203,10 +246,21 @@ impl<P> RuleUser<P> {
                 let other = if f == a { b } else { a };
                 let d = describe(&self.vocab, f, &pair);
                 let o = describe(&self.vocab, other, &pair);
-                let t = self.pick(&["{d} first.", "Start with {d}.", "{d} first, then {o}.", "First {d}, then {o}.", "{d} has to come first."]);
+                let t = self.pick(&[
+                    "{d} first.",
+                    "Start with {d}.",
+                    "{d} first, then {o}.",
+                    "First {d}, then {o}.",
+                    "{d} has to come first.",
+                ]);
                 capitalise(&t.replace("{d}", &d).replace("{o}", &o))
             }
-            None => self.pick(&["Any order is fine.", "The order doesn't matter.", "Either order works for me.", "Whichever, any order."]),
+            None => self.pick(&[
+                "Any order is fine.",
+                "The order doesn't matter.",
+                "Either order works for me.",
+                "Whichever, any order.",
+            ]),
         }
     }
 
@@ -217,35 +271,71 @@ impl<P> RuleUser<P> {
         let w = self.truth.goals.get(g).and_then(|x| x.window);
         let w = if noisy {
             let h = self.vocab.horizon;
-            Some(clarify_logic::stl::Interval::new(0.0, self.vocab.snap(h * self.rng.gen_range(0.2..0.9))))
+            Some(clarify_logic::stl::Interval::new(
+                0.0,
+                self.vocab.snap(h * self.rng.gen_range(0.2..0.9)),
+            ))
         } else {
             w
         };
         let words = window_words(w, self.vocab.horizon);
         if words == "at any time" {
-            return self.pick(&["Any time is fine.", "There's no rush.", "Whenever, no deadline."]);
+            return self.pick(&[
+                "Any time is fine.",
+                "There's no rush.",
+                "Whenever, no deadline.",
+            ]);
         }
-        let t = self.pick(&["{w}.", "I need it {w}.", "It should happen {w}.", "Please do it {w}."]);
+        let t = self.pick(&[
+            "{w}.",
+            "I need it {w}.",
+            "It should happen {w}.",
+            "Please do it {w}.",
+        ]);
         capitalise(&t.replace("{w}", &words))
     }
 
     fn stay(&mut self, mentioned: &[String], noisy: bool) -> String {
-        let s = mentioned.first().and_then(|g| self.truth.goals.get(g)).and_then(|g| g.stay);
-        let s = if noisy { s.xor(Some(self.vocab.dt * 4.0)) } else { s };
+        let s = mentioned
+            .first()
+            .and_then(|g| self.truth.goals.get(g))
+            .and_then(|g| g.stay);
+        let s = if noisy {
+            s.xor(Some(self.vocab.dt * 4.0))
+        } else {
+            s
+        };
         match s {
             Some(d) => {
-                let t = self.pick(&["Stay there for {d}.", "Hold it there for {d}.", "Please wait there for {d}.", "About {d}, stay there for {d}."]);
+                let t = self.pick(&[
+                    "Stay there for {d}.",
+                    "Hold it there for {d}.",
+                    "Please wait there for {d}.",
+                    "About {d}, stay there for {d}.",
+                ]);
                 t.replace("{d}", &seconds(d))
             }
-            None => self.pick(&["Just touch it and move on.", "No need to stay.", "Just reach it, then move on."]),
+            None => self.pick(&[
+                "Just touch it and move on.",
+                "No need to stay.",
+                "Just reach it, then move on.",
+            ]),
         }
     }
 
     fn choice(&mut self, noisy: bool) -> String {
         if self.truth.choice != noisy {
-            self.pick(&["Any one of them is enough.", "Just one of them will do.", "One is enough."])
+            self.pick(&[
+                "Any one of them is enough.",
+                "Just one of them will do.",
+                "One is enough.",
+            ])
         } else {
-            self.pick(&["I need all of them.", "All of them, please.", "Every one of them."])
+            self.pick(&[
+                "I need all of them.",
+                "All of them, please.",
+                "Every one of them.",
+            ])
         }
     }
 
@@ -261,7 +351,11 @@ impl<P> RuleUser<P> {
                 facts.push(format!("Go to {} {w}.", describe(&self.vocab, g, &[])));
             }
             if let Some(d) = a.stay {
-                facts.push(format!("At {}, stay there for {}.", describe(&self.vocab, g, &[]), seconds(d)));
+                facts.push(format!(
+                    "At {}, stay there for {}.",
+                    describe(&self.vocab, g, &[]),
+                    seconds(d)
+                ));
             }
         }
         for (x, y) in &self.truth.before {
@@ -276,20 +370,36 @@ impl<P> RuleUser<P> {
             facts.push("Just one of them is enough.".into());
         }
         for g in &self.truth.repeat {
-            facts.push(format!("Keep visiting {} forever.", describe(&self.vocab, g, &[])));
+            facts.push(format!(
+                "Keep visiting {} forever.",
+                describe(&self.vocab, g, &[])
+            ));
         }
         for g in self.truth.goal_ids() {
-            facts.push(format!("I want you to go to {}.", describe(&self.vocab, &g, &[])));
+            facts.push(format!(
+                "I want you to go to {}.",
+                describe(&self.vocab, &g, &[])
+            ));
         }
         let k = self.volunteered;
         self.volunteered += 1;
-        facts.get(k % facts.len().max(1)).cloned().unwrap_or_else(|| "No, that's all.".into())
+        facts
+            .get(k % facts.len().max(1))
+            .cloned()
+            .unwrap_or_else(|| "No, that's all.".into())
     }
 
     fn repeat(&mut self, mentioned: &[String], noisy: bool) -> String {
-        let yes = mentioned.first().is_some_and(|g| self.truth.repeat.contains(g)) != noisy;
+        let yes = mentioned
+            .first()
+            .is_some_and(|g| self.truth.repeat.contains(g))
+            != noisy;
         if yes {
-            self.pick(&["Keep coming back to it forever.", "Over and over, please.", "Repeatedly, yes, forever."])
+            self.pick(&[
+                "Keep coming back to it forever.",
+                "Over and over, please.",
+                "Repeatedly, yes, forever.",
+            ])
         } else {
             self.pick(&["Once is enough.", "Just one time.", "A single visit, once."])
         }

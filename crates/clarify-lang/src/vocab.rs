@@ -12,8 +12,24 @@ use crate::text::{stem, tokens};
 
 /// Attribute keys that carry no words a person would use to pick an object out.
 const IGNORED_KEYS: &[&str] = &[
-    "hours", "phone", "website", "url", "wikidata", "wikipedia", "postcode", "lat", "long",
-    "height", "levels", "state", "country", "city", "email", "fax", "wheelchair", "source",
+    "hours",
+    "phone",
+    "website",
+    "url",
+    "wikidata",
+    "wikipedia",
+    "postcode",
+    "lat",
+    "long",
+    "height",
+    "levels",
+    "state",
+    "country",
+    "city",
+    "email",
+    "fax",
+    "wheelchair",
+    "source",
 ];
 
 /// Words that never identify a referent, even when they occur in its name.
@@ -25,7 +41,14 @@ pub const STOP_WORDS: &[&str] = &[
 
 /// Synonym groups: any word of a group also describes a referent described by another.
 const SYNONYMS: &[&[&str]] = &[
-    &["cafe", "café", "coffee", "coffeehouse", "coffeeshop", "espresso"],
+    &[
+        "cafe",
+        "café",
+        "coffee",
+        "coffeehouse",
+        "coffeeshop",
+        "espresso",
+    ],
     &["restaurant", "eatery", "diner", "bistro", "dining"],
     &["fast_food", "fast", "burger", "takeaway", "takeout"],
     &["pharmacy", "drugstore", "chemist", "apothecary"],
@@ -47,14 +70,24 @@ const SYNONYMS: &[&[&str]] = &[
     &["ball", "sphere", "orb"],
     &["cylinder", "can", "tube", "cylindrical"],
     &["small", "little", "tiny", "smaller", "smallest"],
-    &["large", "big", "huge", "larger", "bigger", "biggest", "largest"],
+    &[
+        "large", "big", "huge", "larger", "bigger", "biggest", "largest",
+    ],
     &["gray", "grey", "silver"],
     &["purple", "violet"],
     &["office", "room"],
     &["corridor", "hallway", "hall", "aisle"],
     &["door", "doorway", "entrance", "exit"],
     &["charger", "charging", "dock"],
-    &["people_zone", "people", "crowd", "person", "persons", "humans", "workers"],
+    &[
+        "people_zone",
+        "people",
+        "crowd",
+        "person",
+        "persons",
+        "humans",
+        "workers",
+    ],
     &["hazard", "danger", "dangerous", "hazardous"],
     &["obstacle", "obstruction"],
     &["machine", "machinery", "equipment"],
@@ -163,7 +196,10 @@ impl Vocabulary {
                 let mut with_synonyms = words.clone();
                 for w in &words {
                     for group in SYNONYMS {
-                        if group.iter().any(|g| stem(g) == *w || g.replace('_', " ") == *w) {
+                        if group
+                            .iter()
+                            .any(|g| stem(g) == *w || g.replace('_', " ") == *w)
+                        {
                             for g in group.iter() {
                                 for part in g.split('_') {
                                     let s = stem(part);
@@ -225,7 +261,8 @@ impl Vocabulary {
 
     /// The display name of an id (the id itself if unknown).
     pub fn name_of(&self, id: &str) -> String {
-        self.get(id).map_or_else(|| id.replace('_', " "), |r| r.name.clone())
+        self.get(id)
+            .map_or_else(|| id.replace('_', " "), |r| r.name.clone())
     }
 
     /// The STL proposition for reaching a referent.
@@ -281,7 +318,13 @@ pub(crate) mod fixtures {
 
     use clarify_scene::{Domain, Geometry, Scene, SceneObject};
 
-    fn object(id: &str, name: &str, kind: &str, attrs: &[(&str, &str)], at: [f64; 3]) -> SceneObject {
+    fn object(
+        id: &str,
+        name: &str,
+        kind: &str,
+        attrs: &[(&str, &str)],
+        at: [f64; 3],
+    ) -> SceneObject {
         SceneObject {
             id: id.into(),
             name: name.into(),
@@ -310,12 +353,48 @@ pub(crate) mod fixtures {
             dt: 0.05,
             horizon_steps: 64,
             objects: vec![
-                object("orange_cube_1", "orange cube", "object", &c("orange", "cube", "small"), [0.5, 0.4, 0.65]),
-                object("orange_cube_2", "orange cube", "object", &c("orange", "cube", "large"), [0.6, -0.4, 0.65]),
-                object("blue_cube", "blue cube", "object", &c("blue", "cube", "small"), [0.4, 0.1, 0.65]),
-                object("green_cylinder", "green cylinder", "object", &c("green", "cylinder", "small"), [0.7, 0.2, 0.65]),
-                object("red_ball_1", "red ball", "obstacle", &c("red", "ball", "large"), [0.5, 0.0, 0.7]),
-                object("red_ball_2", "red ball", "obstacle", &c("red", "ball", "small"), [0.3, -0.3, 0.9]),
+                object(
+                    "orange_cube_1",
+                    "orange cube",
+                    "object",
+                    &c("orange", "cube", "small"),
+                    [0.5, 0.4, 0.65],
+                ),
+                object(
+                    "orange_cube_2",
+                    "orange cube",
+                    "object",
+                    &c("orange", "cube", "large"),
+                    [0.6, -0.4, 0.65],
+                ),
+                object(
+                    "blue_cube",
+                    "blue cube",
+                    "object",
+                    &c("blue", "cube", "small"),
+                    [0.4, 0.1, 0.65],
+                ),
+                object(
+                    "green_cylinder",
+                    "green cylinder",
+                    "object",
+                    &c("green", "cylinder", "small"),
+                    [0.7, 0.2, 0.65],
+                ),
+                object(
+                    "red_ball_1",
+                    "red ball",
+                    "obstacle",
+                    &c("red", "ball", "large"),
+                    [0.5, 0.0, 0.7],
+                ),
+                object(
+                    "red_ball_2",
+                    "red ball",
+                    "obstacle",
+                    &c("red", "ball", "small"),
+                    [0.3, -0.3, 0.9],
+                ),
             ],
             graph: None,
         }
@@ -324,17 +403,69 @@ pub(crate) mod fixtures {
     /// A few city landmarks with categories and street addresses.
     pub fn city() -> Scene {
         let l = |cat: &'static str, street: &'static str, number: &'static str| {
-            vec![("category", cat), ("street", street), ("housenumber", number)]
+            vec![
+                ("category", cat),
+                ("street", street),
+                ("housenumber", number),
+            ]
         };
         let objects = vec![
-            object("bank_of_america", "Bank of America", "landmark", &l("bank", "Main Street", "10"), [0.0, 0.0, 0.0]),
-            object("blue_bottle", "Blue Bottle Coffee", "landmark", &l("cafe", "Main Street", "24"), [50.0, 0.0, 0.0]),
-            object("starbucks", "Starbucks", "landmark", &l("cafe", "Oak Avenue", "3"), [0.0, 80.0, 0.0]),
-            object("lincoln_school", "Lincoln Elementary School", "landmark", &l("school", "Oak Avenue", "15"), [40.0, 60.0, 0.0]),
-            object("cvs", "CVS Pharmacy", "landmark", &l("pharmacy", "Elm Street", "7"), [90.0, 20.0, 0.0]),
-            object("post_office", "US Post Office", "landmark", &l("post_office", "Elm Street", "30"), [100.0, 60.0, 0.0]),
-            object("public_library", "Public Library", "landmark", &l("library", "Park Road", "1"), [20.0, 120.0, 0.0]),
-            object("city_park", "Riverside Park", "landmark", &l("park", "Park Road", "2"), [70.0, 130.0, 0.0]),
+            object(
+                "bank_of_america",
+                "Bank of America",
+                "landmark",
+                &l("bank", "Main Street", "10"),
+                [0.0, 0.0, 0.0],
+            ),
+            object(
+                "blue_bottle",
+                "Blue Bottle Coffee",
+                "landmark",
+                &l("cafe", "Main Street", "24"),
+                [50.0, 0.0, 0.0],
+            ),
+            object(
+                "starbucks",
+                "Starbucks",
+                "landmark",
+                &l("cafe", "Oak Avenue", "3"),
+                [0.0, 80.0, 0.0],
+            ),
+            object(
+                "lincoln_school",
+                "Lincoln Elementary School",
+                "landmark",
+                &l("school", "Oak Avenue", "15"),
+                [40.0, 60.0, 0.0],
+            ),
+            object(
+                "cvs",
+                "CVS Pharmacy",
+                "landmark",
+                &l("pharmacy", "Elm Street", "7"),
+                [90.0, 20.0, 0.0],
+            ),
+            object(
+                "post_office",
+                "US Post Office",
+                "landmark",
+                &l("post_office", "Elm Street", "30"),
+                [100.0, 60.0, 0.0],
+            ),
+            object(
+                "public_library",
+                "Public Library",
+                "landmark",
+                &l("library", "Park Road", "1"),
+                [20.0, 120.0, 0.0],
+            ),
+            object(
+                "city_park",
+                "Riverside Park",
+                "landmark",
+                &l("park", "Park Road", "2"),
+                [70.0, 130.0, 0.0],
+            ),
         ];
         Scene {
             name: "city:test".into(),

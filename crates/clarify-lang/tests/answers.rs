@@ -32,9 +32,9 @@ fn hand_written_referring_expressions_ground_to_the_referent_meant() {
     let (mut ok, mut total) = (0, 0);
     let mut misses = Vec::new();
     for r in rows(include_str!("data/grounding.tsv")) {
-        let v = scenes
-            .entry(r[0].to_string())
-            .or_insert_with(|| Vocabulary::from_scene(&clarify_scene::load(r[0]).expect("built-in scene")));
+        let v = scenes.entry(r[0].to_string()).or_insert_with(|| {
+            Vocabulary::from_scene(&clarify_scene::load(r[0]).expect("built-in scene"))
+        });
         let m = ground_expression(v, &tokens(r[1]));
         let best = m.first().map_or(0.0, |x| x.score);
         let hit = m.iter().any(|x| x.id == r[2] && x.score >= best - 1e-9);
@@ -42,7 +42,12 @@ fn hand_written_referring_expressions_ground_to_the_referent_meant() {
         if hit {
             ok += 1;
         } else {
-            misses.push(format!("{} | {} → {:?}", r[0], r[1], m.iter().take(3).map(|x| &x.id).collect::<Vec<_>>()));
+            misses.push(format!(
+                "{} | {} → {:?}",
+                r[0],
+                r[1],
+                m.iter().take(3).map(|x| &x.id).collect::<Vec<_>>()
+            ));
         }
     }
     println!("grounding: {ok}/{total}");
@@ -59,10 +64,19 @@ fn panda() -> (Scene, Vocabulary) {
     (scene, v)
 }
 
-fn spec(v: &Vocabulary, goals: &[(&str, Option<Interval>, Option<f64>)], combine: Combine, avoid: &[&str]) -> Spec {
+fn spec(
+    v: &Vocabulary,
+    goals: &[(&str, Option<Interval>, Option<f64>)],
+    combine: Combine,
+    avoid: &[&str],
+) -> Spec {
     let goals = goals
         .iter()
-        .map(|(id, w, s)| Goal { id: id.to_string(), window: *w, stay: *s })
+        .map(|(id, w, s)| Goal {
+            id: id.to_string(),
+            window: *w,
+            stay: *s,
+        })
         .collect();
     let mut s = Sketch::new(goals, combine);
     s.avoid = avoid.iter().map(|a| a.to_string()).collect();
@@ -73,27 +87,65 @@ fn spec(v: &Vocabulary, goals: &[(&str, Option<Interval>, Option<f64>)], combine
 fn contrasts(scene: &Scene, v: &Vocabulary) -> BTreeMap<&'static str, (Contrast, Spec, Spec)> {
     let one = |id| vec![(id, None, None)];
     let pairs: Vec<(&str, Spec, Spec)> = vec![
-        ("object", spec(v, &one("blue_cube"), Combine::All, &[]), spec(v, &one("green_cube"), Combine::All, &[])),
-        ("avoid", spec(v, &one("blue_cube"), Combine::All, &["brown_box"]), spec(v, &one("blue_cube"), Combine::All, &[])),
+        (
+            "object",
+            spec(v, &one("blue_cube"), Combine::All, &[]),
+            spec(v, &one("green_cube"), Combine::All, &[]),
+        ),
+        (
+            "avoid",
+            spec(v, &one("blue_cube"), Combine::All, &["brown_box"]),
+            spec(v, &one("blue_cube"), Combine::All, &[]),
+        ),
         (
             "order",
-            spec(v, &[("orange_cube", None, None), ("blue_ball", None, None)], Combine::Sequence, &[]),
-            spec(v, &[("orange_cube", None, None), ("blue_ball", None, None)], Combine::All, &[]),
+            spec(
+                v,
+                &[("orange_cube", None, None), ("blue_ball", None, None)],
+                Combine::Sequence,
+                &[],
+            ),
+            spec(
+                v,
+                &[("orange_cube", None, None), ("blue_ball", None, None)],
+                Combine::All,
+                &[],
+            ),
         ),
         (
             "time_window",
-            spec(v, &[("yellow_cylinder", Some(Interval::new(0.0, 2.0)), None)], Combine::All, &[]),
+            spec(
+                v,
+                &[("yellow_cylinder", Some(Interval::new(0.0, 2.0)), None)],
+                Combine::All,
+                &[],
+            ),
             spec(v, &one("yellow_cylinder"), Combine::All, &[]),
         ),
         (
             "stay",
-            spec(v, &[("orange_cylinder", None, Some(0.5))], Combine::All, &[]),
+            spec(
+                v,
+                &[("orange_cylinder", None, Some(0.5))],
+                Combine::All,
+                &[],
+            ),
             spec(v, &one("orange_cylinder"), Combine::All, &[]),
         ),
         (
             "choice",
-            spec(v, &[("blue_cube", None, None), ("green_cube", None, None)], Combine::All, &[]),
-            spec(v, &[("blue_cube", None, None), ("green_cube", None, None)], Combine::Any, &[]),
+            spec(
+                v,
+                &[("blue_cube", None, None), ("green_cube", None, None)],
+                Combine::All,
+                &[],
+            ),
+            spec(
+                v,
+                &[("blue_cube", None, None), ("green_cube", None, None)],
+                Combine::Any,
+                &[],
+            ),
         ),
     ];
     let mut lang = OfflineLanguage::new(scene, OfflineConfig::default());
@@ -102,7 +154,11 @@ fn contrasts(scene: &Scene, v: &Vocabulary) -> BTreeMap<&'static str, (Contrast,
         .enumerate()
         .map(|(i, (k, a, b))| {
             let c = lang.contrast(&a, &b, i);
-            assert_eq!(c.question.attribute, k, "the {k} pair differs by {k}: {}", c.question.text);
+            assert_eq!(
+                c.question.attribute, k,
+                "the {k} pair differs by {k}: {}",
+                c.question.text
+            );
             (k, (c, a, b))
         })
         .collect()
@@ -128,7 +184,10 @@ fn expected(label: &str, c: &Contrast, v: &Vocabulary) -> Option<Vec<Constraint>
                     let window = Interval::new(v.snap(lo.parse().ok()?), v.snap(hi.parse().ok()?));
                     vec![Constraint::Window { goal, window }]
                 }
-                "stay" => vec![Constraint::Stay { goal, stay: Some(v.snap(value.parse().ok()?)) }],
+                "stay" => vec![Constraint::Stay {
+                    goal,
+                    stay: Some(v.snap(value.parse().ok()?)),
+                }],
                 "other" => return None,
                 _ => panic!("unknown label {other}"),
             }
@@ -149,7 +208,10 @@ fn hand_written_answers_teach_what_they_say() {
             Some(want) => got == want,
             None => {
                 let id = r[2].trim_start_matches("other:");
-                got.contains(&Constraint::Goal { id: id.into(), wanted: true })
+                got.contains(&Constraint::Goal {
+                    id: id.into(),
+                    wanted: true,
+                })
             }
         };
         total += 1;
@@ -172,7 +234,11 @@ fn each_difference_type_gets_a_question_about_it() {
     let (scene, v) = panda();
     let cs = contrasts(&scene, &v);
     for (k, (c, a, b)) in &cs {
-        assert!(!c.question.text.contains('('), "no formula syntax in {}", c.question.text);
+        assert!(
+            !c.question.text.contains('('),
+            "no formula syntax in {}",
+            c.question.text
+        );
         assert!(c.question.text.ends_with('?'), "{}", c.question.text);
         let d = differences(&Aspects::of(a, &v), &Aspects::of(b, &v));
         assert_eq!(d[0].attribute(), *k);
@@ -188,7 +254,9 @@ fn questions_vary_in_phrasing_across_rounds() {
     let a = spec(&v, &[("blue_cube", None, None)], Combine::All, &[]);
     let b = spec(&v, &[("green_cube", None, None)], Combine::All, &[]);
     let mut lang = OfflineLanguage::new(&scene, OfflineConfig::default());
-    let texts: std::collections::BTreeSet<String> = (0..12).map(|r| lang.contrast(&a, &b, r).question.text).collect();
+    let texts: std::collections::BTreeSet<String> = (0..12)
+        .map(|r| lang.contrast(&a, &b, r).question.text)
+        .collect();
     assert!(texts.len() >= 3, "{texts:?}");
 }
 

@@ -24,7 +24,10 @@ fn hand_written_commands_are_mostly_understood() {
     let mut scenes: BTreeMap<String, Scene> = BTreeMap::new();
     let (mut total, mut contained, mut top) = (0usize, 0usize, 0usize);
     let mut misses = Vec::new();
-    for line in data.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()) {
+    for line in data
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    {
         let fields: Vec<&str> = line.split('\t').collect();
         assert_eq!(fields.len(), 3, "three tab-separated fields: {line}");
         let scene = scenes
@@ -33,7 +36,9 @@ fn hand_written_commands_are_mostly_understood() {
             .clone();
         let want = expected(&scene, fields[2]);
         let mut lang = OfflineLanguage::new(&scene, OfflineConfig::default());
-        let cands = lang.propose(fields[1]).expect("every command grounds something");
+        let cands = lang
+            .propose(fields[1])
+            .expect("every command grounds something");
         total += 1;
         if cands.iter().any(|c| same_task(&c.spec, &want)) {
             contained += 1;

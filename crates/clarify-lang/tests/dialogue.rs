@@ -26,15 +26,28 @@ fn success_rate(domain: Domain, n: u64) -> f64 {
         };
         total += 1;
         let truth = task.spec.clone();
-        let judge = Box::new(move |p: &Spec| -> Result<bool, BoxError> { Ok(same_task(p, &truth)) });
-        let mut user = RuleUser::new(&task.scene, &task.spec, task.instruction.clone(), UserConfig { seed, noise: 0.0 }, judge);
+        let judge =
+            Box::new(move |p: &Spec| -> Result<bool, BoxError> { Ok(same_task(p, &truth)) });
+        let mut user = RuleUser::new(
+            &task.scene,
+            &task.spec,
+            task.instruction.clone(),
+            UserConfig { seed, noise: 0.0 },
+            judge,
+        );
         let config = BaselineConfig {
             budget: 10,
             stop: StopRule::Approval,
             ..BaselineConfig::default()
         };
-        let out = run_lmp(&task.scene, &task.instruction, &mut user, &mut spec_plan, &config)
-            .expect("the offline baseline runs");
+        let out = run_lmp(
+            &task.scene,
+            &task.instruction,
+            &mut user,
+            &mut spec_plan,
+            &config,
+        )
+        .expect("the offline baseline runs");
         assert!(out.rounds <= 10);
         ok += usize::from(out.approved);
     }

@@ -49,9 +49,19 @@ fn initial_candidates_contain_the_truth_on_generated_tasks() {
             untimed += usize::from(hit_untimed);
             goals += usize::from(hit_goals);
             if verbose && !hit_untimed {
-                println!("--- {} seed {seed} [{:?}]\n  {}\n  truth {}", domain.name(), task.family, task.instruction, task.spec_text());
+                println!(
+                    "--- {} seed {seed} [{:?}]\n  {}\n  truth {}",
+                    domain.name(),
+                    task.family,
+                    task.instruction,
+                    task.spec_text()
+                );
                 for c in cands.iter().take(3) {
-                    println!("  cand  {} ({})", clarify_scene::task::spec_text(&c.spec), c.prior);
+                    println!(
+                        "  cand  {} ({})",
+                        clarify_scene::task::spec_text(&c.spec),
+                        c.prior
+                    );
                 }
             }
         }

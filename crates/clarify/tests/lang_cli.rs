@@ -9,10 +9,22 @@ fn clarify() -> Command {
 
 fn propose(scene: &str, instruction: &str) -> Value {
     let out = clarify()
-        .args(["lang", "propose", "--scene", scene, "--instruction", instruction, "--json"])
+        .args([
+            "lang",
+            "propose",
+            "--scene",
+            scene,
+            "--instruction",
+            instruction,
+            "--json",
+        ])
         .output()
         .expect("runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("one JSON object")
 }
 
@@ -32,7 +44,10 @@ fn specs(v: &Value) -> Vec<(String, f64)> {
 
 #[test]
 fn city_commands_written_by_people_give_sequence_and_avoidance_candidates() {
-    let v = propose("city:boston", "go to Panera Bread and then the supermarket, but never pass Citibank");
+    let v = propose(
+        "city:boston",
+        "go to Panera Bread and then the supermarket, but never pass Citibank",
+    );
     let c = specs(&v);
     assert!(!c.is_empty());
     let best = &c[0].0;
@@ -47,13 +62,23 @@ fn panda_candidates_are_sorted_by_prior_in_the_unit_interval() {
     let c = specs(&v);
     assert!(c.len() >= 2);
     assert!(c.windows(2).all(|w| w[0].1 >= w[1].1));
-    assert!(c.iter().all(|(s, p)| (0.0..=1.0).contains(p) && s.contains("reach(")));
+    assert!(
+        c.iter()
+            .all(|(s, p)| (0.0..=1.0).contains(p) && s.contains("reach("))
+    );
 }
 
 #[test]
 fn an_unknown_scene_is_bad_input() {
     let out = clarify()
-        .args(["lang", "propose", "--scene", "nowhere:1", "--instruction", "go"])
+        .args([
+            "lang",
+            "propose",
+            "--scene",
+            "nowhere:1",
+            "--instruction",
+            "go",
+        ])
         .output()
         .expect("runs");
     assert_eq!(out.status.code(), Some(2));
@@ -62,7 +87,16 @@ fn an_unknown_scene_is_bad_input() {
 #[test]
 fn an_unknown_language_backend_is_bad_input() {
     let out = clarify()
-        .args(["lang", "propose", "--scene", "school", "--instruction", "go to the lab", "--language", "nope"])
+        .args([
+            "lang",
+            "propose",
+            "--scene",
+            "school",
+            "--instruction",
+            "go to the lab",
+            "--language",
+            "nope",
+        ])
         .output()
         .expect("runs");
     assert_eq!(out.status.code(), Some(2));

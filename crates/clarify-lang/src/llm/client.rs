@@ -36,19 +36,31 @@ pub struct Message {
 impl Message {
     /// A user message.
     pub fn user(text: impl Into<String>) -> Self {
-        Message { role: Role::User, content: text.into() }
+        Message {
+            role: Role::User,
+            content: text.into(),
+        }
     }
 
     /// An assistant message.
     pub fn assistant(text: impl Into<String>) -> Self {
-        Message { role: Role::Assistant, content: text.into() }
+        Message {
+            role: Role::Assistant,
+            content: text.into(),
+        }
     }
 }
 
 /// A chat model that answers with JSON text following a schema.
 pub trait LlmClient {
     /// Sends one request and returns the model's reply text (expected to be JSON).
-    fn complete(&self, system: &str, messages: &[Message], schema_name: &str, schema: &Value) -> Result<String, LangError>;
+    fn complete(
+        &self,
+        system: &str,
+        messages: &[Message],
+        schema_name: &str,
+        schema: &Value,
+    ) -> Result<String, LangError>;
 }
 
 /// One request and its outcome, as journaled (no headers, so no key).
@@ -76,7 +88,9 @@ pub struct HttpLlm {
 
 /// FNV-1a, 64 bit: a stable request hash for the cache (std's hasher may change between runs).
 fn fnv64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3))
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 impl HttpLlm {
@@ -118,7 +132,11 @@ impl HttpLlm {
         match c.provider {
             Provider::OpenAi => {
                 let mut msgs = vec![json!({"role": "system", "content": system})];
-                msgs.extend(messages.iter().map(|m| json!({"role": m.role, "content": m.content})));
+                msgs.extend(
+                    messages
+                        .iter()
+                        .map(|m| json!({"role": m.role, "content": m.content})),
+                );
                 json!({
                     "model": c.model,
                     "messages": msgs,
@@ -153,7 +171,10 @@ impl HttpLlm {
 
     fn reply_text(&self, v: &Value) -> Option<String> {
         let text = match self.config.provider {
-            Provider::OpenAi => v.pointer("/choices/0/message/content")?.as_str()?.to_string(),
+            Provider::OpenAi => v
+                .pointer("/choices/0/message/content")?
+                .as_str()?
+                .to_string(),
             Provider::Anthropic => v
                 .get("content")?
                 .as_array()?
@@ -162,26 +183,39 @@ impl HttpLlm {
                 .get("text")?
                 .as_str()?
                 .to_string(),
-            Provider::Gemini => v.pointer("/candidates/0/content/parts/0/text")?.as_str()?.to_string(),
+            Provider::Gemini => v
+                .pointer("/candidates/0/content/parts/0/text")?
+                .as_str()?
+                .to_string(),
         };
         Some(text)
     }
 
-    fn with_key(&self, req: reqwest::blocking::RequestBuilder) -> (reqwest::blocking::RequestBuilder, Option<String>) {
-        let key = std::env::var(self.config.key_env()).ok().filter(|k| !k.is_empty());
+    fn with_key(
+        &self,
+        req: reqwest::blocking::RequestBuilder,
+    ) -> (reqwest::blocking::RequestBuilder, Option<String>) {
+        let key = std::env::var(self.config.key_env())
+            .ok()
+            .filter(|k| !k.is_empty());
         let Some(k) = key.clone() else {
             return (req, None);
         };
         let req = match self.config.provider {
             Provider::OpenAi => req.bearer_auth(k),
-            Provider::Anthropic => req.header("x-api-key", k).header("anthropic-version", "2023-06-01"),
+            Provider::Anthropic => req
+                .header("x-api-key", k)
+                .header("anthropic-version", "2023-06-01"),
             Provider::Gemini => req.header("x-goog-api-key", k),
         };
         (req, key)
     }
 
     fn cache_path(&self, hash: u64) -> Option<std::path::PathBuf> {
-        self.config.cache_dir.as_ref().map(|d| std::path::Path::new(d).join(format!("{hash:016x}.txt")))
+        self.config
+            .cache_dir
+            .as_ref()
+            .map(|d| std::path::Path::new(d).join(format!("{hash:016x}.txt")))
     }
 
     fn send(&self, endpoint: &str, body: &Value) -> Result<String, String> {
@@ -195,7 +229,11 @@ impl HttpLlm {
             };
             let retryable: Result<String, (bool, String, Option<u64>)> = match req.send() {
                 Err(e) => {
-                    let what = if e.is_timeout() { format!("timed out after {} s", self.config.timeout_s) } else { format!("{e}") };
+                    let what = if e.is_timeout() {
+                        format!("timed out after {} s", self.config.timeout_s)
+                    } else {
+                        format!("{e}")
+                    };
                     Err((e.is_timeout() || e.is_connect(), scrub(what), None))
                 }
                 Ok(resp) => {
@@ -207,12 +245,19 @@ impl HttpLlm {
                         .and_then(|v| v.parse::<u64>().ok());
                     let text = resp.text().unwrap_or_default();
                     if status.is_success() {
-                        let v: Value = serde_json::from_str(&text).map_err(|e| format!("the provider's envelope is not JSON: {e}"))?;
-                        return self.reply_text(&v).ok_or_else(|| "the reply carries no text content".to_string());
+                        let v: Value = serde_json::from_str(&text)
+                            .map_err(|e| format!("the provider's envelope is not JSON: {e}"))?;
+                        return self
+                            .reply_text(&v)
+                            .ok_or_else(|| "the reply carries no text content".to_string());
                     }
                     let snippet: String = text.chars().take(300).collect();
                     let retry = status.as_u16() == 429 || status.is_server_error();
-                    Err((retry, scrub(format!("HTTP {}: {snippet}", status.as_u16())), retry_after))
+                    Err((
+                        retry,
+                        scrub(format!("HTTP {}: {snippet}", status.as_u16())),
+                        retry_after,
+                    ))
                 }
             };
             match retryable {
@@ -224,7 +269,11 @@ impl HttpLlm {
                     attempt += 1;
                 }
                 Err((_, why, _)) => {
-                    return Err(if attempt > 0 { format!("{why} (after {attempt} retries)") } else { why });
+                    return Err(if attempt > 0 {
+                        format!("{why} (after {attempt} retries)")
+                    } else {
+                        why
+                    });
                 }
             }
         }
@@ -232,7 +281,13 @@ impl HttpLlm {
 }
 
 impl LlmClient for HttpLlm {
-    fn complete(&self, system: &str, messages: &[Message], schema_name: &str, schema: &Value) -> Result<String, LangError> {
+    fn complete(
+        &self,
+        system: &str,
+        messages: &[Message],
+        schema_name: &str,
+        schema: &Value,
+    ) -> Result<String, LangError> {
         let endpoint = self.endpoint();
         let body = self.body(system, messages, schema_name, schema);
         let hash = fnv64(format!("{endpoint}\n{body}").as_bytes());
@@ -241,7 +296,13 @@ impl LlmClient for HttpLlm {
             std::fs::read_to_string(path).ok()
         });
         if let Some(text) = cached {
-            self.transcript.borrow_mut().push(Exchange { endpoint, request: body, reply: Some(text.clone()), cached: true, error: None });
+            self.transcript.borrow_mut().push(Exchange {
+                endpoint,
+                request: body,
+                reply: Some(text.clone()),
+                cached: true,
+                error: None,
+            });
             return Ok(text);
         }
         match self.send(&endpoint, &body) {
@@ -249,14 +310,27 @@ impl LlmClient for HttpLlm {
                 self.cache.borrow_mut().insert(hash, text.clone());
                 if let Some(path) = self.cache_path(hash) {
                     // a cache that cannot be written only costs a repeated request later
-                    let _ = std::fs::create_dir_all(path.parent().unwrap_or(std::path::Path::new(".")));
+                    let _ =
+                        std::fs::create_dir_all(path.parent().unwrap_or(std::path::Path::new(".")));
                     let _ = std::fs::write(path, &text);
                 }
-                self.transcript.borrow_mut().push(Exchange { endpoint, request: body, reply: Some(text.clone()), cached: false, error: None });
+                self.transcript.borrow_mut().push(Exchange {
+                    endpoint,
+                    request: body,
+                    reply: Some(text.clone()),
+                    cached: false,
+                    error: None,
+                });
                 Ok(text)
             }
             Err(reason) => {
-                self.transcript.borrow_mut().push(Exchange { endpoint: endpoint.clone(), request: body, reply: None, cached: false, error: Some(reason.clone()) });
+                self.transcript.borrow_mut().push(Exchange {
+                    endpoint: endpoint.clone(),
+                    request: body,
+                    reply: None,
+                    cached: false,
+                    error: Some(reason.clone()),
+                });
                 Err(LangError::Request { endpoint, reason })
             }
         }

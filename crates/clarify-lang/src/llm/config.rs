@@ -162,10 +162,13 @@ impl LlmConfig {
 
     /// Reads `CLARIFY_LLM_CONFIG`, else `clarify-llm.toml` if it exists, else an empty set.
     pub fn load() -> Result<Self, LangError> {
-        let path = std::env::var("CLARIFY_LLM_CONFIG").unwrap_or_else(|_| "clarify-llm.toml".into());
+        let path =
+            std::env::var("CLARIFY_LLM_CONFIG").unwrap_or_else(|_| "clarify-llm.toml".into());
         if !Path::new(&path).exists() {
             if std::env::var("CLARIFY_LLM_CONFIG").is_ok() {
-                return Err(LangError::Config(format!("CLARIFY_LLM_CONFIG names `{path}`, which does not exist")));
+                return Err(LangError::Config(format!(
+                    "CLARIFY_LLM_CONFIG names `{path}`, which does not exist"
+                )));
             }
             return Ok(LlmConfig::default());
         }
@@ -179,15 +182,19 @@ impl LlmConfig {
         if let Some(b) = self.backends.get(name) {
             return Ok(b.clone());
         }
-        if let Some((provider, model)) = name.split_once(':') {
-            if !model.is_empty() {
-                return Ok(BackendConfig::new(Provider::parse(provider)?, model));
-            }
+        if let Some((provider, model)) = name.split_once(':')
+            && !model.is_empty()
+        {
+            return Ok(BackendConfig::new(Provider::parse(provider)?, model));
         }
         let known: Vec<&str> = self.backends.keys().map(String::as_str).collect();
         Err(LangError::Config(format!(
             "unknown --language `{name}`; use `offline`, a backend from the LLM configuration ({}), or provider:model",
-            if known.is_empty() { "none configured".to_string() } else { known.join(", ") }
+            if known.is_empty() {
+                "none configured".to_string()
+            } else {
+                known.join(", ")
+            }
         )))
     }
 
@@ -220,14 +227,22 @@ mod tests {
     #[test]
     fn inline_provider_model_names_resolve_and_unknown_ones_fail() {
         let c = LlmConfig::default();
-        assert_eq!(c.resolve("anthropic:claude-sonnet-4-6").expect("inline").provider, Provider::Anthropic);
+        assert_eq!(
+            c.resolve("anthropic:claude-sonnet-4-6")
+                .expect("inline")
+                .provider,
+            Provider::Anthropic
+        );
         assert!(c.resolve("nope").is_err());
         assert!(c.resolve("mistral:x").is_err());
     }
 
     #[test]
     fn a_key_in_the_file_is_rejected() {
-        let e = LlmConfig::from_toml("[backends.x]\nprovider = \"openai\"\nmodel = \"m\"\napi_key = \"sk\"\n", "test");
+        let e = LlmConfig::from_toml(
+            "[backends.x]\nprovider = \"openai\"\nmodel = \"m\"\napi_key = \"sk\"\n",
+            "test",
+        );
         assert!(e.is_err());
     }
 }

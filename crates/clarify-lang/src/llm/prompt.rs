@@ -37,8 +37,20 @@ pub fn system(vocab: &Vocabulary) -> String {
         if !r.goal_ok && !r.avoid_ok {
             continue;
         }
-        let attrs: Vec<String> = r.attributes.iter().filter(|(k, _)| !k.contains(':') || k.starts_with("addr:street")).map(|(k, v)| format!("{k}={v}")).collect();
-        s.push_str(&format!("- {}: {}, {}{}{}\n", r.id, r.name, r.kind, if attrs.is_empty() { "" } else { ", " }, attrs.join(", ")));
+        let attrs: Vec<String> = r
+            .attributes
+            .iter()
+            .filter(|(k, _)| !k.contains(':') || k.starts_with("addr:street"))
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
+        s.push_str(&format!(
+            "- {}: {}, {}{}{}\n",
+            r.id,
+            r.name,
+            r.kind,
+            if attrs.is_empty() { "" } else { ", " },
+            attrs.join(", ")
+        ));
     }
     s
 }
@@ -46,8 +58,12 @@ pub fn system(vocab: &Vocabulary) -> String {
 /// Few-shot examples for proposing candidates in this scene's logic.
 pub fn examples(vocab: &Vocabulary) -> &'static str {
     match vocab.logic {
-        Logic::Ltl => "Example: \"go to the bank and then the cafe, never the school\" → {\"candidates\":[{\"spec\":\"F (bank_1 & F cafe_2) & G !school_3\",\"prior\":0.8},{\"spec\":\"F bank_1 & F cafe_2 & G !school_3\",\"prior\":0.3}]}",
-        _ => "Example: \"touch the cube within 2 seconds\" with two cubes → {\"candidates\":[{\"spec\":\"F[0,2] reach(red_cube)\",\"prior\":0.6},{\"spec\":\"F[0,2] reach(blue_cube)\",\"prior\":0.5}]}",
+        Logic::Ltl => {
+            "Example: \"go to the bank and then the cafe, never the school\" → {\"candidates\":[{\"spec\":\"F (bank_1 & F cafe_2) & G !school_3\",\"prior\":0.8},{\"spec\":\"F bank_1 & F cafe_2 & G !school_3\",\"prior\":0.3}]}"
+        }
+        _ => {
+            "Example: \"touch the cube within 2 seconds\" with two cubes → {\"candidates\":[{\"spec\":\"F[0,2] reach(red_cube)\",\"prior\":0.6},{\"spec\":\"F[0,2] reach(blue_cube)\",\"prior\":0.5}]}"
+        }
     }
 }
 

@@ -21,7 +21,12 @@ pub struct LlmUser<P> {
 
 impl<P> LlmUser<P> {
     /// A proxy who means `truth` in the scene of `vocab`.
-    pub fn new(vocab: &Vocabulary, truth: &Spec, client: Box<dyn LlmClient>, judge: Judge<P>) -> Self {
+    pub fn new(
+        vocab: &Vocabulary,
+        truth: &Spec,
+        client: Box<dyn LlmClient>,
+        judge: Judge<P>,
+    ) -> Self {
         let system = format!(
             "{}\nYou play a user who wants exactly this task: {}. Answer the robot's question truthfully, \
              about one aspect only, in one short sentence of everyday language; never write formulas or ids. \
@@ -29,7 +34,11 @@ impl<P> LlmUser<P> {
             prompt::system(vocab),
             spec_text(truth)
         );
-        LlmUser { client, system, judge }
+        LlmUser {
+            client,
+            system,
+            judge,
+        }
     }
 }
 
@@ -38,12 +47,21 @@ impl<P> User<P> for LlmUser<P> {
         let mut messages = Vec::new();
         for t in dialogue {
             messages.push(Message::user(t.question.text.clone()));
-            messages.push(Message::assistant(format!("{{\"answer\": {}}}", Value::String(t.answer.clone()))));
+            messages.push(Message::assistant(format!(
+                "{{\"answer\": {}}}",
+                Value::String(t.answer.clone())
+            )));
         }
         messages.push(Message::user(question.text.clone()));
-        let reply = self.client.complete(&self.system, &messages, "answer", &prompt::answer_schema())?;
-        let v: Value = serde_json::from_str(&reply).map_err(|e| format!("the user proxy's reply is not JSON: {e}"))?;
-        let answer = v.get("answer").and_then(Value::as_str).ok_or("the user proxy's reply has no `answer`")?;
+        let reply =
+            self.client
+                .complete(&self.system, &messages, "answer", &prompt::answer_schema())?;
+        let v: Value = serde_json::from_str(&reply)
+            .map_err(|e| format!("the user proxy's reply is not JSON: {e}"))?;
+        let answer = v
+            .get("answer")
+            .and_then(Value::as_str)
+            .ok_or("the user proxy's reply has no `answer`")?;
         Ok(answer.to_string())
     }
 
