@@ -146,12 +146,12 @@ fn collect(f: &Formula, win: Window, rng: &mut impl Rng, plan: &mut VisitPlan) -
                 dwell: win.dwell,
             };
             let first = collect(rhs, inner, rng, plan);
-            if let Formula::Not(held_off) = lhs.as_ref() {
-                if let Some(p) = reach_target(held_off) {
-                    let id = p.args.first().cloned().unwrap_or_default();
-                    for a in &first {
-                        plan.before.push((a.clone(), id.clone()));
-                    }
+            if let Formula::Not(held_off) = lhs.as_ref()
+                && let Some(p) = reach_target(held_off)
+            {
+                let id = p.args.first().cloned().unwrap_or_default();
+                for a in &first {
+                    plan.before.push((a.clone(), id.clone()));
                 }
             }
             first
@@ -316,8 +316,9 @@ fn solve<const N: usize>(mut m: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; 
         b.swap(col, pivot);
         for row in col + 1..N {
             let f = m[row][col] / m[col][col];
-            for k in col..N {
-                m[row][k] -= f * m[col][k];
+            let pivot_row = m[col];
+            for (cell, p) in m[row].iter_mut().zip(pivot_row).skip(col) {
+                *cell -= f * p;
             }
             b[row] -= f * b[col];
         }

@@ -211,10 +211,10 @@ impl Planner for GradientPlanner {
             let run = self.descend(&objective, w0, iterations, options, started);
             stats.iterations += run.iterations as u64;
             stats.starts += 1;
-            if let Some((w, eval)) = run.best {
-                if best.as_ref().is_none_or(|(_, b)| eval.exact > b.exact) {
-                    best = Some((w, eval));
-                }
+            if let Some((w, eval)) = run.best
+                && best.as_ref().is_none_or(|(_, b)| eval.exact > b.exact)
+            {
+                best = Some((w, eval));
             }
             timed_out = run.timed_out;
             let reached = best

@@ -274,21 +274,21 @@ impl Compiled {
                 } else {
                     1.0
                 };
-                for i in 0..n {
-                    if g[i] == 0.0 {
+                for (i, &gi) in g.iter().enumerate() {
+                    if gi == 0.0 {
                         continue;
                     }
                     let win = self.window(i, *lo, *hi);
                     let v: Vec<f64> = win.clone().map(|j| sign * values[*arg][j]).collect();
                     for (j, w) in win.zip(softmax_weights(&v, tau)) {
-                        grads[*arg][j] += g[i] * w;
+                        grads[*arg][j] += gi * w;
                     }
                 }
             }
             Node::Until { lo, hi, lhs, rhs } => {
-                for i in 0..n {
-                    if g[i] != 0.0 {
-                        self.until_backward(i, g[i], (*lo, *hi), (*lhs, *rhs), values, tau, grads);
+                for (i, &gi) in g.iter().enumerate() {
+                    if gi != 0.0 {
+                        self.until_backward(i, gi, (*lo, *hi), (*lhs, *rhs), values, tau, grads);
                     }
                 }
             }

@@ -73,8 +73,8 @@ fn assert_verified(scene: &Scene, formula: Formula) -> Plan {
     };
     assert_eq!(traj.times.len(), 65);
     for q in &traj.configurations {
-        for j in 0..DOF {
-            assert!(q[j] >= crate::kinematics::Q_MIN[j] && q[j] <= crate::kinematics::Q_MAX[j]);
+        for (j, v) in q.iter().enumerate() {
+            assert!(*v >= crate::kinematics::Q_MIN[j] && *v <= crate::kinematics::Q_MAX[j]);
         }
     }
     for w in traj.configurations.windows(2) {
