@@ -124,7 +124,7 @@ impl Trace {
         let Some((header_line, header)) = rows.next() else {
             return Err(TraceError::Empty);
         };
-        let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+        let names = header_names(header);
         if names[0] != "time" {
             return Err(csv_error(
                 header_line,
@@ -244,6 +244,26 @@ fn csv_error(line: usize, column: usize, message: String) -> TraceError {
     }
 }
 
+/// Header fields, splitting on commas outside parentheses so that a proposition column such as
+/// `at(a,b)` stays one name.
+fn header_names(header: &str) -> Vec<String> {
+    let mut names = vec![String::new()];
+    let mut depth = 0usize;
+    for c in header.chars() {
+        match c {
+            '(' => depth += 1,
+            ')' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if c == ',' && depth == 0 {
+            names.push(String::new());
+        } else if !c.is_whitespace() {
+            names.last_mut().expect("names starts non-empty").push(c);
+        }
+    }
+    names
+}
+
 /// A CSV cell: a number, or `inf`/`-inf`/`+inf` for infinite robustness values.
 fn parse_cell(field: &str) -> Option<f64> {
     let f = field.trim();
@@ -293,7 +313,8 @@ mod tests {
 
     #[test]
     fn csv_with_header_and_rows_reads_into_columns() {
-        let t = Trace::from_csv_str("time, x ,y\n0,1,2\n\n1.5,-1,inf\n").unwrap();
+        let t = Trace::from_csv_str("time, x ,y,at(a, b)\n0,1,2,3\n\n1.5,-1,inf,4\n").unwrap();
+        assert_eq!(t.column("at(a,b)"), Some(&[3.0, 4.0][..]));
         assert_eq!(t.times(), &[0.0, 1.5]);
         assert_eq!(t.column("x"), Some(&[1.0, -1.0][..]));
         assert_eq!(t.column("y"), Some(&[2.0, f64::INFINITY][..]));
