@@ -2,18 +2,16 @@
 //! (the robot point's `x`, `y`, `z`, the joint angles `q1`…`q7`, and each grounded proposition's
 //! robustness from the scene), then evaluate the exact semantics at t = 0.
 //!
-//! The evaluator here is by definition (DESIGN §3): windows in time units with a 1e-9 tolerance,
-//! closed until, truncated end of trace, weak next.
+//! Evaluation is clarify-logic's exact semantics with the DESIGN §3 defaults: closed until,
+//! truncated end of trace, weak next.
 
 use clarify_logic::ltl::{FiniteWord, Lasso, Ltl, holds_on_finite, holds_on_lasso, letter};
-use clarify_logic::stl::{CmpOp, Expr, Formula, Interval, Prop};
+use clarify_logic::stl::{EvalOptions, Formula, Prop, Trace, robustness};
 use clarify_scene::Scene;
 
 use super::{GraphPath, MetricTrajectory, PlanError};
 
-const WINDOW_TOL: f64 = 1e-9;
-
-/// Exact STL robustness of a metric trajectory at t = 0.
+/// Exact STL robustness of a metric trajectory at t = 0, by clarify-logic's evaluator.
 pub(super) fn stl_robustness(
     scene: &Scene,
     formula: &Formula,
@@ -26,8 +24,41 @@ pub(super) fn stl_robustness(
             traj.positions.len()
         )));
     }
-    let signals = Signals::build(scene, formula, traj)?;
-    Ok(signals.rho(formula, 0))
+    let trace = signals(scene, formula, traj)?;
+    robustness(formula, &trace, &EvalOptions::default())
+        .map_err(|e| PlanError::BadSpec(e.to_string()))
+}
+
+/// The columns a formula can read: `x`, `y`, `z`, `t`, the joint angles `q1`…`q7` where the
+/// trajectory has them, and one column per proposition (its key, e.g. `reach(red_cube)`).
+fn signals(scene: &Scene, formula: &Formula, traj: &MetricTrajectory) -> Result<Trace, PlanError> {
+    let axis = |k: usize| traj.positions.iter().map(|p| p[k]).collect::<Vec<f64>>();
+    let mut columns = vec![
+        ("x".to_string(), axis(0)),
+        ("y".to_string(), axis(1)),
+        ("z".to_string(), axis(2)),
+        ("t".to_string(), traj.times.clone()),
+    ];
+    let joints = traj.configurations.first().map_or(0, Vec::len);
+    if traj.configurations.len() == traj.times.len() {
+        for j in 0..joints {
+            let column = traj
+                .configurations
+                .iter()
+                .map(|q| q.get(j).copied().unwrap_or(f64::NAN))
+                .collect();
+            columns.push((format!("q{}", j + 1), column));
+        }
+    }
+    for prop in formula.props() {
+        let column = traj
+            .positions
+            .iter()
+            .map(|p| proposition_robustness(scene, &prop, *p))
+            .collect::<Result<Vec<_>, _>>()?;
+        columns.push((prop.key(), column));
+    }
+    Trace::new(traj.times.clone(), columns).map_err(|e| PlanError::Solver(e.to_string()))
 }
 
 /// Exact LTL verdict of a graph path; +∞ when satisfied, −∞ when not. The word is re-read from
@@ -103,167 +134,4 @@ fn proposition_robustness(scene: &Scene, prop: &Prop, point: [f64; 3]) -> Result
     scene
         .proposition_robustness(prop, point)
         .map_err(|e| PlanError::BadSpec(e.to_string()))
-}
-
-/// The columns a formula reads, sampled on the trajectory's times.
-struct Signals<'a> {
-    times: &'a [f64],
-    traj: &'a MetricTrajectory,
-    props: Vec<(Prop, Vec<f64>)>,
-}
-
-impl<'a> Signals<'a> {
-    fn build(
-        scene: &Scene,
-        formula: &Formula,
-        traj: &'a MetricTrajectory,
-    ) -> Result<Self, PlanError> {
-        let mut props = Vec::new();
-        for prop in formula.props() {
-            let column = traj
-                .positions
-                .iter()
-                .map(|p| proposition_robustness(scene, &prop, *p))
-                .collect::<Result<Vec<_>, _>>()?;
-            props.push((prop, column));
-        }
-        let signals = Signals {
-            times: &traj.times,
-            traj,
-            props,
-        };
-        signals.check_vars(formula)?;
-        Ok(signals)
-    }
-
-    fn check_vars(&self, formula: &Formula) -> Result<(), PlanError> {
-        let mut missing = None;
-        formula.visit(&mut |f| {
-            if let Formula::Pred(p) = f {
-                for e in [&p.lhs, &p.rhs] {
-                    visit_vars(e, &mut |name| {
-                        if self.var(name, 0).is_none() && missing.is_none() {
-                            missing = Some(name.to_string());
-                        }
-                    });
-                }
-            }
-        });
-        match missing {
-            Some(name) => Err(PlanError::BadSpec(format!(
-                "signal `{name}` is not part of a trajectory (use x, y, z or q1..q7)"
-            ))),
-            None => Ok(()),
-        }
-    }
-
-    fn var(&self, name: &str, i: usize) -> Option<f64> {
-        let p = self.traj.positions[i];
-        match name {
-            "x" => Some(p[0]),
-            "y" => Some(p[1]),
-            "z" => Some(p[2]),
-            "t" | "time" => Some(self.times[i]),
-            _ => {
-                let k: usize = name.strip_prefix('q')?.parse().ok()?;
-                self.traj
-                    .configurations
-                    .get(i)?
-                    .get(k.checked_sub(1)?)
-                    .copied()
-            }
-        }
-    }
-
-    fn expr(&self, e: &Expr, i: usize) -> f64 {
-        match e {
-            Expr::Num(v) => *v,
-            Expr::Var(name) => self.var(name, i).unwrap_or(f64::NAN),
-            Expr::Neg(a) => -self.expr(a, i),
-            Expr::Add(a, b) => self.expr(a, i) + self.expr(b, i),
-            Expr::Sub(a, b) => self.expr(a, i) - self.expr(b, i),
-            Expr::Mul(a, b) => self.expr(a, i) * self.expr(b, i),
-            Expr::Div(a, b) => self.expr(a, i) / self.expr(b, i),
-        }
-    }
-
-    fn window(&self, interval: &Interval, i: usize) -> impl Iterator<Item = usize> + '_ {
-        let t0 = self.times[i];
-        let (lo, hi) = (interval.lo, interval.hi);
-        (i..self.times.len()).filter(move |&j| {
-            let d = self.times[j] - t0;
-            d >= lo - WINDOW_TOL && d <= hi + WINDOW_TOL
-        })
-    }
-
-    fn rho(&self, f: &Formula, i: usize) -> f64 {
-        match f {
-            Formula::True => f64::INFINITY,
-            Formula::False => f64::NEG_INFINITY,
-            Formula::Pred(p) => {
-                let (a, b) = (self.expr(&p.lhs, i), self.expr(&p.rhs, i));
-                match p.op {
-                    CmpOp::Gt | CmpOp::Ge => a - b,
-                    CmpOp::Lt | CmpOp::Le => b - a,
-                    CmpOp::Eq => -(a - b).abs(),
-                    CmpOp::Ne => (a - b).abs(),
-                }
-            }
-            Formula::Prop(p) => self
-                .props
-                .iter()
-                .find(|(q, _)| q == p)
-                .map_or(f64::NAN, |(_, col)| col[i]),
-            Formula::Not(a) => -self.rho(a, i),
-            Formula::And(v) => v
-                .iter()
-                .map(|c| self.rho(c, i))
-                .fold(f64::INFINITY, f64::min),
-            Formula::Or(v) => v
-                .iter()
-                .map(|c| self.rho(c, i))
-                .fold(f64::NEG_INFINITY, f64::max),
-            Formula::Implies(a, b) => (-self.rho(a, i)).max(self.rho(b, i)),
-            Formula::Iff(a, b) => {
-                let (ra, rb) = (self.rho(a, i), self.rho(b, i));
-                (-ra).max(rb).min((-rb).max(ra))
-            }
-            Formula::Next(a) => {
-                if i + 1 < self.times.len() {
-                    self.rho(a, i + 1)
-                } else {
-                    f64::INFINITY
-                }
-            }
-            Formula::Eventually(w, a) => self
-                .window(w, i)
-                .map(|j| self.rho(a, j))
-                .fold(f64::NEG_INFINITY, f64::max),
-            Formula::Always(w, a) => self
-                .window(w, i)
-                .map(|j| self.rho(a, j))
-                .fold(f64::INFINITY, f64::min),
-            Formula::Until(w, a, b) => self
-                .window(w, i)
-                .map(|j| {
-                    let hold = (i..=j)
-                        .map(|k| self.rho(a, k))
-                        .fold(f64::INFINITY, f64::min);
-                    self.rho(b, j).min(hold)
-                })
-                .fold(f64::NEG_INFINITY, f64::max),
-        }
-    }
-}
-
-fn visit_vars(e: &Expr, f: &mut impl FnMut(&str)) {
-    match e {
-        Expr::Num(_) => {}
-        Expr::Var(name) => f(name),
-        Expr::Neg(a) => visit_vars(a, f),
-        Expr::Add(a, b) | Expr::Sub(a, b) | Expr::Mul(a, b) | Expr::Div(a, b) => {
-            visit_vars(a, f);
-            visit_vars(b, f);
-        }
-    }
 }
