@@ -44,6 +44,7 @@ impl Ltl {
     }
 
     /// `¬φ`.
+    #[allow(clippy::should_implement_trait)] // a constructor, like `and`/`or`; not `ops::Not`
     pub fn not(a: Ltl) -> Self {
         Ltl::Not(Box::new(a))
     }
@@ -145,10 +146,10 @@ impl Ltl {
     /// Every proposition, in first-occurrence order, without repeats.
     pub fn props(&self) -> Vec<String> {
         fn walk(f: &Ltl, out: &mut Vec<String>) {
-            if let Ltl::Prop(p) = f {
-                if !out.contains(p) {
-                    out.push(p.clone());
-                }
+            if let Ltl::Prop(p) = f
+                && !out.contains(p)
+            {
+                out.push(p.clone());
             }
             for c in f.children() {
                 walk(c, out);

@@ -156,7 +156,7 @@ mod tests {
     #[test]
     fn partition_refinement_merges_nodes_with_equal_futures() {
         // 0 → 1 → 3, 0 → 2 → 3; nodes 1 and 2 look alike.
-        let succ = vec![vec![1, 2], vec![3], vec![3], vec![]];
+        let succ = [vec![1, 2], vec![3], vec![3], vec![]];
         let class = coarsest_partition(4, |q, c| {
             let mut s: Vec<usize> = succ[q].iter().map(|&w| c[w]).collect();
             s.sort();

@@ -193,11 +193,13 @@ pub fn tokenize(text: &str) -> Result<Vec<Token>, LtlParseError> {
             }
             let mut word: String = chars[start..i].iter().collect();
             // `at(cafe_2)`: an argument list glued to the name is part of the proposition.
-            if chars.get(i) == Some(&'(') && keyword(&word).is_none() && !is_unary_run(&word) {
-                if let Some(end) = argument_list_end(&chars, i) {
-                    word.extend(chars[i..end].iter().filter(|c| !c.is_whitespace()));
-                    i = end;
-                }
+            if chars.get(i) == Some(&'(')
+                && keyword(&word).is_none()
+                && !is_unary_run(&word)
+                && let Some(end) = argument_list_end(&chars, i)
+            {
+                word.extend(chars[i..end].iter().filter(|c| !c.is_whitespace()));
+                i = end;
             }
             let width = i - start;
             if is_unary_run(&word) {
