@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use clarify_logic::templates::Family;
 use clarify_plan::planner::{AutoPlanner, Planner};
 use clarify_scene::Domain;
-use clarify_scene::task::{Task, generate};
+use clarify_scene::task::{Task, generate, reachable_in_time};
 
 use crate::BenchError;
 use crate::episode::{EpisodeSettings, run_method};
@@ -57,14 +57,30 @@ pub fn parse_domain(name: &str) -> Result<Domain, BenchError> {
     }
 }
 
-/// A benchmark task with the planner's feasibility filter applied (paper §V-B).
-pub fn feasible_task(domain: Domain, family: Family, seed: u64) -> Result<Task, BenchError> {
+/// Planner calls one task's generation may spend on the feasibility filter before giving up.
+const FEASIBILITY_TRIES: usize = 12;
+
+/// A benchmark task with the planner's feasibility filter applied (paper §V-B): a cheap
+/// travel-time check first, then the domain's planner with a short time limit.
+pub fn feasible_task(
+    domain: Domain,
+    family: Option<Family>,
+    seed: u64,
+) -> Result<Task, BenchError> {
     let planner = AutoPlanner::default();
-    let options = plan_options(seed);
+    let options = clarify_plan::planner::PlanOptions {
+        time_limit: std::time::Duration::from_secs(5),
+        ..plan_options(seed)
+    };
+    let mut tries = 0;
     let mut feasible = |scene: &clarify_scene::Scene, spec: &clarify_logic::Spec| {
+        if tries >= FEASIBILITY_TRIES || !reachable_in_time(scene, spec) {
+            return false;
+        }
+        tries += 1;
         planner.plan(scene, spec, &options).is_ok()
     };
-    generate(domain, Some(family), seed, &mut feasible)
+    generate(domain, family, seed, &mut feasible)
         .map(|(t, _)| t)
         .map_err(|e| BenchError::Episode(e.to_string()))
 }
@@ -102,7 +118,7 @@ pub fn run_bench(
                 .family
                 .parse()
                 .map_err(|e: clarify_logic::templates::TemplateError| e.to_string())?;
-            feasible_task(domain, family, t.seed).map_err(|e| e.to_string())
+            feasible_task(domain, Some(family), t.seed).map_err(|e| e.to_string())
         })();
         if let Ok(mut c) = cache.lock() {
             c.insert(key, made.clone());

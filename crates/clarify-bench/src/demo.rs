@@ -3,14 +3,12 @@
 
 use std::sync::Arc;
 
-use clarify_plan::planner::Planner;
 use clarify_scene::Domain;
-use clarify_scene::task::{Task, generate};
 use serde::Serialize;
 
 use crate::BenchError;
 use crate::interactive::{Interactive, InteractiveOptions, Status};
-use crate::pipeline::{plan_options, satisfies};
+use crate::pipeline::satisfies;
 use crate::record::Exchange;
 
 /// One round as the demo shows it.
@@ -58,21 +56,9 @@ pub struct DemoReport {
     pub svg: String,
 }
 
-/// A feasible task for the demo: the planner must solve φ* (the benchmark's filter).
-pub fn demo_task(domain: Domain, seed: u64) -> Result<Task, BenchError> {
-    let planner = clarify_plan::planner::AutoPlanner::default();
-    let options = plan_options(seed);
-    let mut feasible = |scene: &clarify_scene::Scene, spec: &clarify_logic::Spec| {
-        planner.plan(scene, spec, &options).is_ok()
-    };
-    generate(domain, None, seed, &mut feasible)
-        .map(|(t, _)| t)
-        .map_err(|e| BenchError::Episode(e.to_string()))
-}
-
 /// Runs the demo episode.
 pub fn run_demo(domain: Domain, seed: u64, budget: usize) -> Result<DemoReport, BenchError> {
-    let task = demo_task(domain, seed)?;
+    let task = crate::bench::feasible_task(domain, None, seed)?;
     let truth = task.spec_text();
     let scene = Arc::new(task.scene.clone());
     let options = InteractiveOptions {
@@ -114,7 +100,10 @@ pub fn run_demo(domain: Domain, seed: u64, budget: usize) -> Result<DemoReport, 
                 trace.push(round);
             }
             Status::Done => {
-                trace.push(round);
+                // A round whose plan was approved is already in the trace.
+                if trace.is_empty() {
+                    trace.push(round);
+                }
                 break;
             }
         }

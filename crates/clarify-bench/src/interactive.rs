@@ -208,12 +208,19 @@ impl Interactive {
 
     /// The `n` candidates with the highest posterior mean: formula, mean, standard deviation.
     pub fn top_candidates(&self, n: usize) -> Vec<(String, f64, f64)> {
-        let mut out: Vec<(String, f64, f64)> = self
-            .state
-            .candidates()
-            .iter()
-            .map(|c| (spec_text(&c.spec), c.prior, 0.0))
-            .collect();
+        let mut out: Vec<(String, f64, f64)> = match self.state.candidate_posterior() {
+            Some(post) => post
+                .into_iter()
+                .map(|(c, p)| (spec_text(&c.spec), p.mean, p.variance.max(0.0).sqrt()))
+                .collect(),
+            // Before the first fit the language module's priors are all there is.
+            None => self
+                .state
+                .candidates()
+                .iter()
+                .map(|c| (spec_text(&c.spec), c.prior, 0.0))
+                .collect(),
+        };
         out.sort_by(|a, b| b.1.total_cmp(&a.1));
         out.truncate(n);
         out

@@ -62,11 +62,48 @@ impl LatentCodec for Codec {
     }
 
     fn encode(&self, specs: &[Spec]) -> Result<Vec<Vec<f64>>, BoxError> {
-        Ok(self.0.encode(specs)?)
+        match self.0.encode(specs) {
+            Ok(points) => Ok(points),
+            // One formula the model cannot read (too long for its sequence length) must not
+            // end the episode: encode each on its own, shortening the ones that do not fit.
+            Err(_) => specs.iter().map(|s| self.encode_one(s)).collect(),
+        }
     }
 
     fn decode(&self, points: &[Vec<f64>]) -> Result<Vec<Option<Spec>>, BoxError> {
         Ok(self.0.decode(points)?)
+    }
+}
+
+impl Codec {
+    /// Encodes one formula; one the model cannot read is encoded as its longest readable
+    /// prefix of conjuncts (the safety terms at the end are the first to go), and one with no
+    /// readable prefix as the latent prior's mean, where the GP knows least.
+    fn encode_one(&self, spec: &Spec) -> Result<Vec<f64>, BoxError> {
+        let mut current = spec.clone();
+        loop {
+            match self.0.encode(std::slice::from_ref(&current)) {
+                Ok(mut p) if !p.is_empty() => return Ok(p.remove(0)),
+                Ok(_) => return Err("the VAE returned no point".into()),
+                Err(_) => match shorten(&current) {
+                    Some(shorter) => current = shorter,
+                    None => return Ok(vec![0.0; self.0.dim()]),
+                },
+            }
+        }
+    }
+}
+
+/// Drops the last conjunct of a top-level conjunction, if there is one to drop.
+fn shorten(spec: &Spec) -> Option<Spec> {
+    use clarify_logic::ltl::Ltl;
+    use clarify_logic::stl::Formula;
+    match spec {
+        Spec::Stl(Formula::And(parts)) if parts.len() >= 2 => {
+            Some(Spec::Stl(Formula::and(parts[..parts.len() - 1].to_vec())))
+        }
+        Spec::Ltl(Ltl::And(a, _)) => Some(Spec::Ltl((**a).clone())),
+        _ => None,
     }
 }
 

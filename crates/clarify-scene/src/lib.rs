@@ -25,7 +25,8 @@
 //! * **Ids** are lower snake case and unique; colliding names are all numbered
 //!   (`orange_cube_1`, `orange_cube_2`).
 //! * **Time.** STL bounds are seconds and multiples of `scene.dt`: Panda dt 0.05 s, 64 steps;
-//!   sites dt 1.0 s, 100 steps (a Go2 at ≤ 1 m/s crosses either site in well under that);
+//!   sites dt 1.0 s, 64 steps (the sites grammar of the VAE uses the same grid; a Go2 at ≤ 1 m/s
+//!   crosses either site in under a minute);
 //!   City one move per step.
 //! * **Vocabulary.** [`Scene::propositions`] lists the grounded propositions in a fixed order.
 

@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 use super::{EpisodeConfig, EpisodeResult, StageTimings};
 use crate::acquisition::{best_by_mean, choose_challenger, posterior_entropy};
 use crate::error::BalError;
-use crate::gp::{GaussianProcess, GpConfig, Hyperparameters, Observation};
+use crate::gp::{GaussianProcess, GpConfig, Hyperparameters, Observation, Prediction};
 use crate::journal::{
     CandidateRecord, EndRecord, GpRecord, HeaderRecord, JOURNAL_VERSION, Journal, JournalContents,
     ObservationKind, ObservationRecord, QueryRecord, Record, RoundRecord, SpecRecord,
@@ -413,6 +413,15 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             .as_ref()
             .map(|w| &w.best.spec)
             .or(self.last_best.as_ref().map(|b| &b.spec))
+    }
+
+    /// The utility posterior at each current candidate, under the model fitted this round
+    /// (for front ends that show "what the robot thinks": mean and uncertainty per candidate);
+    /// `None` before the first fit or after the episode ended.
+    pub fn candidate_posterior(&self) -> Option<Vec<(&Candidate, Prediction)>> {
+        let work = self.work.as_ref()?;
+        let predictions = work.gp.predict(&self.candidate_points).ok()?;
+        Some(self.candidates.iter().zip(predictions).collect())
     }
 
     /// The journal record of the last completed round (for a front end that shows the model's
