@@ -89,6 +89,8 @@ fn a_small_bench_reports_every_domain_and_method() {
             "all",
             "--episodes",
             "1",
+            "--budget",
+            "2",
             "--methods",
             "bal,lm,lmp",
             "--json",
