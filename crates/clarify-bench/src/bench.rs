@@ -85,6 +85,9 @@ pub fn feasible_task(
         .map_err(|e| BenchError::Episode(e.to_string()))
 }
 
+/// Generated tasks by (domain, family, seed), shared by the methods that run on them.
+type TaskCache = BTreeMap<(String, String, u64), Result<Task, String>>;
+
 /// Runs the benchmark and, with an output folder, writes the report there.
 pub fn run_bench(
     config: &BenchConfig,
@@ -105,8 +108,7 @@ pub fn run_bench(
         Some(p) => Some(RunDir::create(p)?),
         None => None,
     };
-    let cache: std::sync::Mutex<BTreeMap<(String, String, u64), Result<Task, String>>> =
-        std::sync::Mutex::new(BTreeMap::new());
+    let cache: std::sync::Mutex<TaskCache> = std::sync::Mutex::new(BTreeMap::new());
     let task_for = |t: &crate::runner::EpisodeTask| -> Result<Task, String> {
         let key = (t.domain.clone(), t.family.clone(), t.seed);
         if let Some(hit) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {

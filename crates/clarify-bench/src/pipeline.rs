@@ -24,7 +24,8 @@ pub fn vae_domain(domain: Domain) -> VaeDomain {
 
 /// The shipped VAE of a fragment, loaded once per process and shared.
 pub fn shipped_vae(domain: VaeDomain) -> Result<Arc<Vae>, BenchError> {
-    static CACHE: OnceLock<Mutex<Vec<(VaeDomain, Arc<Vae>)>>> = OnceLock::new();
+    type Loaded = Vec<(VaeDomain, Arc<Vae>)>;
+    static CACHE: OnceLock<Mutex<Loaded>> = OnceLock::new();
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
     let mut cache = cache
         .lock()

@@ -148,13 +148,13 @@ fn run_benchmark(a: RunArgs) -> CmdResult {
     };
     let (_, summaries) = run_bench(&config).map_err(internal)?;
     report(&summaries, a.json);
-    if let Some(out) = &a.out {
-        if !a.json {
-            println!(
-                "Report written to {}/report.md (results.json, success.svg, pareto.svg beside it)",
-                out.display()
-            );
-        }
+    if let Some(out) = &a.out
+        && !a.json
+    {
+        println!(
+            "Report written to {}/report.md (results.json, success.svg, pareto.svg beside it)",
+            out.display()
+        );
     }
     Ok(())
 }
