@@ -98,7 +98,6 @@ pub fn run(args: AskArgs) -> CmdResult {
                 episode.answer(&reply).map_err(bad_input)?;
             }
             Status::Done => {
-                print_round(&episode, args.formula);
                 println!("\n{}", episode.closing_line());
                 return Ok(());
             }
