@@ -432,16 +432,28 @@ mod tests {
     }
 
     /// Samples a random derivation of `grammar` with bounded depth, for round-trip tests.
-    fn random_derivation(grammar: &Grammar, choices: &[usize], slots: usize) -> Vec<usize> {
+    /// A leftmost derivation steered by `choices`. Past depth 4 (or a few hundred tokens) every
+    /// non-terminal takes its production with the fewest children, so the derivation always
+    /// ends; without that, list and operator rules can recurse without bound and exhaust memory.
+    fn random_derivation(grammar: &Grammar, choices: &[usize], slots: usize) -> Option<Vec<usize>> {
         let mut out = Vec::new();
         let mut stack = vec![(NonTerminal::Phi, 0usize)];
         let mut c = choices.iter().cycle();
         while let Some((nt, depth)) = stack.pop() {
+            if out.len() > 2_000 {
+                return None;
+            }
             let range = grammar.allowed(nt);
             let pick = c.next().copied().unwrap_or(0);
             let mut token = range.start + pick % range.len();
-            if nt == NonTerminal::Phi && (depth > 4 || pick % 3 == 0) {
+            let forced = depth > 4 || out.len() > 300;
+            if nt == NonTerminal::Phi && (forced || pick % 3 == 0) {
                 token = grammar.token(Rule::Slot(pick % slots));
+            } else if forced {
+                token = range
+                    .clone()
+                    .min_by_key(|&t| grammar.productions()[t].rhs.len())
+                    .unwrap_or(token);
             }
             if let Rule::Slot(k) = grammar.productions()[token].rule {
                 token = grammar.token(Rule::Slot(k % slots));
@@ -451,7 +463,7 @@ mod tests {
                 stack.push((child, depth + 1));
             }
         }
-        out
+        Some(out)
     }
 
     fn vocabulary_of(logic: Logic, keys: Vec<String>) -> Vocabulary {
@@ -485,7 +497,7 @@ mod tests {
         fn random_stl_derivations_round_trip(choices in proptest::collection::vec(0usize..1000, 1..60)) {
             let g = Grammar::stl_panda();
             let v = panda_vocab();
-            let tokens = random_derivation(&g, &choices, v.len());
+            let Some(tokens) = random_derivation(&g, &choices, v.len()) else { return Ok(()) };
             let spec = g.decode(&tokens, &v).unwrap();
             prop_assert_eq!(g.encode(&spec, &v).unwrap(), tokens);
         }
@@ -494,7 +506,7 @@ mod tests {
         fn random_ltl_derivations_round_trip(choices in proptest::collection::vec(0usize..1000, 1..60)) {
             let g = Grammar::ltl_city();
             let v = Vocabulary::synthetic(Logic::Ltl, 6);
-            let tokens = random_derivation(&g, &choices, v.len());
+            let Some(tokens) = random_derivation(&g, &choices, v.len()) else { return Ok(()) };
             let spec = g.decode(&tokens, &v).unwrap();
             prop_assert_eq!(g.encode(&spec, &v).unwrap(), tokens);
         }
