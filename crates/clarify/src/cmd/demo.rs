@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use clarify_scene::Domain;
 use serde_json::json;
 
 use crate::failure::{CmdResult, bad_input, internal};
@@ -28,22 +27,9 @@ pub struct DemoArgs {
     svg: PathBuf,
 }
 
-/// Parses a domain name as the CLI spells it.
-pub fn parse_domain(name: &str) -> Result<Domain, crate::failure::Failure> {
-    match name.trim().to_ascii_lowercase().as_str() {
-        "panda" => Ok(Domain::Panda),
-        "city" => Ok(Domain::City),
-        "school" => Ok(Domain::School),
-        "factory" => Ok(Domain::Factory),
-        other => Err(bad_input(anyhow::anyhow!(
-            "unknown domain '{other}': use panda, city, school or factory"
-        ))),
-    }
-}
-
 /// Runs `clarify demo`.
 pub fn run(args: DemoArgs) -> CmdResult {
-    let domain = parse_domain(&args.domain)?;
+    let domain = clarify_bench::bench::parse_domain(&args.domain).map_err(bad_input)?;
     let report = clarify_bench::demo::run_demo(domain, args.seed, args.budget).map_err(internal)?;
     std::fs::write(&args.svg, &report.svg)
         .map_err(|e| bad_input(anyhow::anyhow!("cannot write {}: {e}", args.svg.display())))?;
