@@ -142,20 +142,15 @@ pub fn run_bench(
             match task_for(t) {
                 Ok(task) => run_method(&task, t.method, &settings, journal.as_deref()),
                 Err(why) => EpisodeRecord {
-                    id: t.id(),
-                    domain: t.domain.clone(),
-                    family: t.family.clone(),
-                    seed: t.seed,
-                    method: t.method,
-                    stop: t.stop,
-                    success: false,
-                    rounds: 0,
-                    spec: String::new(),
-                    truth: String::new(),
-                    times: Default::default(),
-                    overhead_ms_per_round: 0.0,
-                    dialogue: Vec::new(),
                     error: Some(format!("task generation: {why}")),
+                    ..EpisodeRecord::unfinished(
+                        &t.domain,
+                        &t.family,
+                        t.seed,
+                        t.method,
+                        t.stop,
+                        String::new(),
+                    )
                 },
             }
         },

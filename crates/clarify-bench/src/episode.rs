@@ -165,33 +165,18 @@ pub fn run_method(
     settings: &EpisodeSettings,
     journal: Option<&Path>,
 ) -> EpisodeRecord {
-    let id = EpisodeRecord::make_id(
+    let outcome = match method {
+        Method::Bal => run_bal(task, settings, journal),
+        Method::Lm | Method::Lmp => crate::baseline::run_baseline(task, method, settings),
+    };
+    let base = EpisodeRecord::unfinished(
         task.domain.name(),
         task.family.name(),
         task.seed,
         method,
         settings.stop,
+        spec_text(&task.spec),
     );
-    let outcome = match method {
-        Method::Bal => run_bal(task, settings, journal),
-        Method::Lm | Method::Lmp => crate::baseline::run_baseline(task, method, settings),
-    };
-    let base = EpisodeRecord {
-        id,
-        domain: task.domain.name().to_string(),
-        family: task.family.name().to_string(),
-        seed: task.seed,
-        method,
-        stop: settings.stop,
-        success: false,
-        rounds: 0,
-        spec: String::new(),
-        truth: spec_text(&task.spec),
-        times: StageTimes::default(),
-        overhead_ms_per_round: 0.0,
-        dialogue: Vec::new(),
-        error: None,
-    };
     match outcome {
         Ok(o) => EpisodeRecord {
             success: o.success,

@@ -146,6 +146,34 @@ pub struct EpisodeRecord {
 }
 
 impl EpisodeRecord {
+    /// A record of an episode that has produced nothing yet (no success, no rounds), to be
+    /// filled in with its outcome or its error.
+    pub fn unfinished(
+        domain: &str,
+        family: &str,
+        seed: u64,
+        method: Method,
+        stop: StopMode,
+        truth: String,
+    ) -> Self {
+        EpisodeRecord {
+            id: Self::make_id(domain, family, seed, method, stop),
+            domain: domain.to_string(),
+            family: family.to_string(),
+            seed,
+            method,
+            stop,
+            success: false,
+            rounds: 0,
+            spec: String::new(),
+            truth,
+            times: StageTimes::default(),
+            overhead_ms_per_round: 0.0,
+            dialogue: Vec::new(),
+            error: None,
+        }
+    }
+
     /// The canonical id of an episode.
     pub fn make_id(
         domain: &str,
