@@ -1,4 +1,4 @@
-//! Speed of the grammar VAE: encode + decode of 512 formulas with the shipped Panda model (the
+//! Speed of the grammar VAE: encode + decode of 512 formulas with each shipped model (the
 //! target is ≤ 100 ms on 2 cores), and one single-thread training step (batch 64) of the small
 //! and paper configurations.
 
@@ -8,7 +8,9 @@ use clarify_vae::{ModelConfig, Vae, VaeDomain, corpus};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn encode_decode_512(c: &mut Criterion) {
-    for domain in [VaeDomain::Panda, VaeDomain::City] {
+    let mut group = c.benchmark_group("encode+decode 512 points");
+    group.sample_size(20);
+    for domain in VaeDomain::ALL {
         let vae = match Vae::builtin(domain) {
             Ok(v) => v,
             Err(e) => panic!("built-in {} model: {e}", domain.name()),
@@ -18,13 +20,23 @@ fn encode_decode_512(c: &mut Criterion) {
             Err(e) => panic!("corpus: {e}"),
         };
         let slots = vae.grammar().spec().slots;
-        c.bench_function(&format!("encode_decode_512_{}", domain.name()), |b| {
+        let mu = vae.encode_tokens(&seqs);
+        group.bench_function(domain.name(), |b| {
             b.iter(|| {
                 let mu = vae.encode_tokens(&seqs);
                 vae.decode_tokens(&mu, slots).map(|d| d.len())
             })
         });
+        // The two halves on their own: a Bayesian-loop round decodes a whole pool but
+        // encodes only the novel formulas.
+        group.bench_function(format!("{} encode only", domain.name()), |b| {
+            b.iter(|| vae.encode_tokens(&seqs).len())
+        });
+        group.bench_function(format!("{} decode only", domain.name()), |b| {
+            b.iter(|| vae.decode_tokens(&mu, slots).map(|d| d.len()))
+        });
     }
+    group.finish();
 }
 
 fn training_step(c: &mut Criterion) {

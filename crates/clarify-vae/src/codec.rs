@@ -9,8 +9,8 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::corpus::VaeDomain;
-use crate::decoder::{Choice, decode_masked};
-use crate::encoder::{Batch, encoder_forward};
+use crate::decoder::Choice;
+use crate::inference::{decode_batch, encode_means};
 use crate::model::{ModelConfig, Tables, Weights};
 
 /// Why the VAE could not do what was asked.
@@ -116,31 +116,25 @@ impl Vae {
         &self.weights
     }
 
-    /// Latent means μ of derivations, one row of `dim()` per derivation; batched by length.
+    /// Latent means μ of derivations, one row of `dim()` per derivation: one batched pass per
+    /// core, the derivations dealt to the two by length so both get a similar load.
     pub fn encode_tokens(&self, seqs: &[Vec<usize>]) -> Vec<Vec<f64>> {
         let mut order: Vec<usize> = (0..seqs.len()).collect();
         order.sort_by_key(|&i| seqs[i].len());
+        let mut parts: Vec<Vec<usize>> = vec![Vec::new(), Vec::new()];
+        for (k, &i) in order.iter().enumerate() {
+            parts[k % 2].push(i);
+        }
+        parts.retain(|p| !p.is_empty());
+        let means = crate::objective::run_parallel(&parts, |idx: &Vec<usize>| {
+            let refs: Vec<&[usize]> = idx.iter().map(|&i| seqs[i].as_slice()).collect();
+            encode_means(&self.weights, &refs)
+        });
         let d = self.dim();
         let mut out = vec![Vec::new(); seqs.len()];
-        let chunks: Vec<&[usize]> = order.chunks(128).collect();
-        let results = crate::objective::run_parallel(&halves(&chunks), |part: &Vec<&[usize]>| {
-            part.iter()
-                .map(|idx| {
-                    let refs: Vec<&[usize]> = idx.iter().map(|&i| seqs[i].as_slice()).collect();
-                    let (post, _) =
-                        encoder_forward(&self.weights, &Batch::new(&refs, self.tables.pad));
-                    post.mu
-                })
-                .collect::<Vec<_>>()
-        });
-        for (part, mus) in halves(&chunks).iter().zip(results) {
-            for (idx, mu) in part.iter().zip(mus) {
-                for (j, &i) in idx.iter().enumerate() {
-                    out[i] = mu[j * d..(j + 1) * d]
-                        .iter()
-                        .map(|&x| f64::from(x))
-                        .collect();
-                }
+        for (idx, mu) in parts.iter().zip(means) {
+            for (&i, row) in idx.iter().zip(mu.chunks_exact(d)) {
+                out[i] = row.iter().map(|&x| f64::from(x)).collect();
             }
         }
         out
@@ -202,7 +196,7 @@ impl Vae {
         let decoded = crate::objective::run_parallel(&parts, |(i, zs)| {
             let max_len = self.config.max_len;
             match seed {
-                None => decode_masked::<rand_chacha::ChaCha8Rng>(
+                None => decode_batch::<rand_chacha::ChaCha8Rng>(
                     &self.weights,
                     &self.grammar,
                     zs,
@@ -212,7 +206,7 @@ impl Vae {
                 ),
                 Some(s) => {
                     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(s ^ (*i as u64) << 40);
-                    decode_masked(
+                    decode_batch(
                         &self.weights,
                         &self.grammar,
                         zs,
@@ -225,15 +219,6 @@ impl Vae {
         });
         Ok(decoded.into_iter().flatten().collect())
     }
-}
-
-/// Deals length-sorted chunks alternately to two threads so both get a similar load.
-fn halves<'a>(chunks: &[&'a [usize]]) -> Vec<Vec<&'a [usize]>> {
-    let mut parts = vec![Vec::new(), Vec::new()];
-    for (i, c) in chunks.iter().enumerate() {
-        parts[i % 2].push(*c);
-    }
-    parts
 }
 
 /// A latent point and the specification it decodes to (`None` if it does not ground).

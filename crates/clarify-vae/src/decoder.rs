@@ -49,7 +49,7 @@ fn decoder_inputs(w: &Weights, batch: &Batch, z: &[f32], d: usize) -> Vec<f32> {
 }
 
 /// Initial states of every decoder layer, tanh(W z + b), `[b][layers·H]`.
-fn initial_states(w: &Weights, z: &[f32], rows: usize) -> Vec<f32> {
+pub(crate) fn initial_states(w: &Weights, z: &[f32], rows: usize) -> Vec<f32> {
     let (m, d) = (w.dec_init.0.rows, w.dec_init.0.cols);
     let mut init = vec![0.0; rows * m];
     matmul(
@@ -68,7 +68,13 @@ fn initial_states(w: &Weights, z: &[f32], rows: usize) -> Vec<f32> {
     init
 }
 
-fn layer_state(init: &[f32], rows: usize, layers: usize, h: usize, l: usize) -> Vec<f32> {
+pub(crate) fn layer_state(
+    init: &[f32],
+    rows: usize,
+    layers: usize,
+    h: usize,
+    l: usize,
+) -> Vec<f32> {
     let mut s = vec![0.0; rows * h];
     for b in 0..rows {
         s[b * h..(b + 1) * h]

@@ -2,6 +2,7 @@
 //! r = σ(W_ir x + b_ir + W_hr h + b_hr), z = σ(…), n = tanh(W_in x + b_in + r ⊙ (W_hn h + b_hn)),
 //! h' = (1 − z) ⊙ n + z ⊙ h.
 
+use crate::activation;
 use crate::linalg::{Mat, add_bias, add_column_sums, matmul, sigmoid};
 
 /// Weights of one GRU layer.
@@ -175,6 +176,49 @@ pub fn gru_step(w: &GruWeights, x: &[f32], h: &mut [f32], batch: usize) {
     add_bias(&mut gx, &w.b_ih.data);
     let mut gh = vec![0.0; batch * g3];
     gru_cell(w, &mut gx, &mut gh, h, batch);
+}
+
+/// One inference step for `batch` rows with the vectorisable activations: `h` (`[b][H]`)
+/// advances from `gx` = W_ih x + b_ih (`[b][3H]`); `gh` is scratch (`[b][3H]`).
+pub fn gru_cell_fast(w: &GruWeights, gx: &[f32], gh: &mut [f32], h: &mut [f32], batch: usize) {
+    let hd = w.hidden();
+    let g3 = 3 * hd;
+    matmul(gh, h, &w.w_hh.data, batch, hd, g3, false, true, false);
+    activation::vectorised(
+        #[inline(always)]
+        || gru_gates(&w.b_hh.data, gx, gh, h, batch),
+    );
+}
+
+/// The gate loop of [`gru_cell_fast`]: `h` advances from the input and recurrent parts.
+#[inline(always)]
+fn gru_gates(b_hh: &[f32], gx: &[f32], gh: &[f32], h: &mut [f32], batch: usize) {
+    let hd = b_hh.len() / 3;
+    let g3 = 3 * hd;
+    let (br, rest) = b_hh.split_at(hd);
+    let (bz, bn) = rest.split_at(hd);
+    for ((x, r_), hs) in gx
+        .chunks_exact(g3)
+        .zip(gh.chunks_exact(g3))
+        .zip(h.chunks_exact_mut(hd))
+        .take(batch)
+    {
+        let (xr, rest) = x.split_at(hd);
+        let (xz, xn) = rest.split_at(hd);
+        let (hr, rest) = r_.split_at(hd);
+        let (hz, hn) = rest.split_at(hd);
+        let gates = xr.iter().zip(hr).zip(br).zip(xz.iter().zip(hz).zip(bz));
+        let cand = xn.iter().zip(hn).zip(bn);
+        for ((hs, (((xr, hr), br), ((xz, hz), bz))), ((xn, hn), bn)) in
+            hs.iter_mut().zip(gates).zip(cand)
+        {
+            // The same association as `gru_cell`: the recurrent bias joins W_hh h first.
+            let r = activation::sigmoid(xr + (hr + br));
+            let z = activation::sigmoid(xz + (hz + bz));
+            let n = activation::tanh(xn + r * (hn + bn));
+            *hs = (1.0 - z) * n + z * *hs;
+        }
+    }
 }
 
 /// Backpropagates `d_hidden` (`[t][b][H]`), adding weight gradients to `grad`; returns the

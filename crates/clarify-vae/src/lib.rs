@@ -7,7 +7,9 @@
 //!
 //! Every kernel is hand-written on the `gemm` crate with manual backpropagation and checked
 //! against finite differences. Modules: `model` (config, weights), `lstm`, `gru`, `encoder`,
-//! `decoder` (teacher forcing and masked decoding), `objective` (ELBO, free bits, batch split
+//! `decoder` (teacher forcing and the reference masked decoder), `inference` (the batched
+//! encoder and decoder the public API runs, checked against `encoder` and `decoder`),
+//! `activation` (vectorisable exp, sigmoid, tanh), `objective` (ELBO, free bits, batch split
 //! over threads), `adam`, `train`, `checkpoint` (safetensors), `codec` (the public API),
 //! `corpus` (template training data), `eval` (validity, reconstruction, latent vs tree-edit
 //! distance), `plot` (learning curve), `pipeline` (the `clarify vae` jobs).
@@ -29,6 +31,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod activation;
 pub mod adam;
 pub mod checkpoint;
 pub mod codec;
@@ -37,6 +40,7 @@ pub mod decoder;
 pub mod encoder;
 pub mod eval;
 pub mod gru;
+pub mod inference;
 pub mod linalg;
 pub mod lstm;
 pub mod model;

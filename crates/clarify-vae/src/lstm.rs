@@ -4,6 +4,7 @@
 //! `t ≥ len[b]` the state of row b is carried unchanged, so a forward pass ends on the state of
 //! the last real token and a reverse pass starts from zeros at it, whatever the padding.
 
+use crate::activation;
 use crate::linalg::{Mat, add_bias, add_column_sums, matmul, sigmoid};
 
 /// Weights of one LSTM direction.
@@ -156,6 +157,23 @@ pub fn lstm_forward(
             h_prev: h_prev_all,
             c_prev: c_prev_all,
         },
+    }
+}
+
+/// One inference step of the cell for one row: pre-activations `gates` (`[4H]`, input and
+/// recurrent parts summed) advance `h` and `c` (`[H]` each), with the vectorisable activations.
+#[inline(always)]
+pub fn lstm_cell(gates: &[f32], h: &mut [f32], c: &mut [f32]) {
+    let hd = h.len();
+    let (gi, rest) = gates.split_at(hd);
+    let (gf, rest) = rest.split_at(hd);
+    let (gg, go) = rest.split_at(hd);
+    let cells = h.iter_mut().zip(c.iter_mut());
+    for ((((h, c), &gi), &gf), (&gg, &go)) in cells.zip(gi).zip(gf).zip(gg.iter().zip(go)) {
+        let (i, f) = (activation::sigmoid(gi), activation::sigmoid(gf));
+        let (g, o) = (activation::tanh(gg), activation::sigmoid(go));
+        *c = f * *c + i * g;
+        *h = o * activation::tanh(*c);
     }
 }
 

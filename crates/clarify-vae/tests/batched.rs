@@ -1,0 +1,52 @@
+//! The fast batched encoder and decoder behind `Vae` agree with the reference passes, run one
+//! point at a time, for every shipped model.
+
+use clarify_vae::decoder::{Choice, decode_masked};
+use clarify_vae::encoder::{Batch, encoder_forward};
+use clarify_vae::{Vae, VaeDomain, corpus};
+use rand_chacha::ChaCha8Rng;
+
+#[test]
+fn batched_decoding_of_200_prior_points_equals_one_at_a_time_reference_decoding() {
+    for domain in VaeDomain::ALL {
+        let vae = Vae::builtin(domain).unwrap();
+        let points = vae.prior_points(200, 17);
+        // A scene with fewer propositions than slots exercises the slot mask as well.
+        for slots in [vae.grammar().spec().slots, 3] {
+            let batched = vae.decode_tokens(&points, slots).unwrap();
+            for (i, p) in points.iter().enumerate() {
+                let z: Vec<f32> = p.iter().map(|&x| x as f32).collect();
+                let reference = decode_masked::<ChaCha8Rng>(
+                    vae.weights(),
+                    vae.grammar(),
+                    &z,
+                    vae.config().max_len,
+                    slots,
+                    Choice::Argmax,
+                );
+                assert_eq!(batched[i], reference[0], "{} point {i}", domain.name());
+            }
+        }
+    }
+}
+
+#[test]
+fn batched_means_of_200_formulas_equal_one_at_a_time_reference_encoding() {
+    for domain in VaeDomain::ALL {
+        let vae = Vae::builtin(domain).unwrap();
+        let seqs = corpus::derivations(domain, 200, 23).unwrap();
+        let batched = vae.encode_tokens(&seqs);
+        let pad = vae.grammar().pad();
+        for (i, s) in seqs.iter().enumerate() {
+            let (post, _) = encoder_forward(vae.weights(), &Batch::new(&[s.as_slice()], pad));
+            for (a, b) in batched[i].iter().zip(&post.mu) {
+                let tol = 1e-5 * (1.0 + b.abs() as f64);
+                assert!(
+                    (a - f64::from(*b)).abs() < tol,
+                    "{} formula {i}",
+                    domain.name()
+                );
+            }
+        }
+    }
+}
