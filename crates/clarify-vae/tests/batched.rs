@@ -4,6 +4,7 @@
 use clarify_vae::decoder::{Choice, decode_masked};
 use clarify_vae::encoder::{Batch, encoder_forward};
 use clarify_vae::{Vae, VaeDomain, corpus};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 #[test]
@@ -48,5 +49,30 @@ fn batched_means_of_200_formulas_equal_one_at_a_time_reference_encoding() {
                 );
             }
         }
+    }
+}
+
+#[test]
+fn gumbel_sampling_draws_the_same_derivations_as_the_reference_decoder() {
+    for domain in VaeDomain::ALL {
+        let vae = Vae::builtin(domain).unwrap();
+        let points = vae.prior_points(200, 5);
+        let slots = vae.grammar().spec().slots;
+        let got = vae.sample_tokens(&points, slots, 11).unwrap();
+        // `sample_tokens` splits the batch into two halves, half i drawing from seed ^ (i << 40).
+        let mut want = Vec::new();
+        for (i, half) in points.chunks(points.len().div_ceil(2)).enumerate() {
+            let z: Vec<f32> = half.iter().flatten().map(|&x| x as f32).collect();
+            let mut rng = ChaCha8Rng::seed_from_u64(11 ^ ((i as u64) << 40));
+            want.extend(decode_masked(
+                vae.weights(),
+                vae.grammar(),
+                &z,
+                vae.config().max_len,
+                slots,
+                Choice::Gumbel(&mut rng),
+            ));
+        }
+        assert_eq!(got, want, "{}", domain.name());
     }
 }
