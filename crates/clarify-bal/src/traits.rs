@@ -71,6 +71,19 @@ pub trait LanguageModule {
     /// Grounds a decoded specification in the scene: `None` if it names nothing real or is not
     /// a task this scene admits.
     fn ground(&self, spec: &Spec) -> Option<Spec>;
+
+    /// Whether two different formulas describe the same task as far as a user could tell (a
+    /// question contrasting them could not be answered), so the loop does not query one
+    /// against the other. The default only treats identical formulas as the same.
+    fn same_task(&self, a: &Spec, b: &Spec) -> bool {
+        a == b
+    }
+
+    /// Whether [`LanguageModule::score`] conditions on everything the dialogue has taught (not
+    /// only the last answer): then a new utility for a formula supersedes its older ones.
+    fn cumulative_scores(&self) -> bool {
+        false
+    }
 }
 
 /// The user, real or simulated.
@@ -148,6 +161,12 @@ impl<T: LanguageModule + ?Sized> LanguageModule for &mut T {
     fn ground(&self, spec: &Spec) -> Option<Spec> {
         (**self).ground(spec)
     }
+    fn same_task(&self, a: &Spec, b: &Spec) -> bool {
+        (**self).same_task(a, b)
+    }
+    fn cumulative_scores(&self) -> bool {
+        (**self).cumulative_scores()
+    }
 }
 
 impl<T: LanguageModule + ?Sized> LanguageModule for Box<T> {
@@ -182,6 +201,12 @@ impl<T: LanguageModule + ?Sized> LanguageModule for Box<T> {
     }
     fn ground(&self, spec: &Spec) -> Option<Spec> {
         (**self).ground(spec)
+    }
+    fn same_task(&self, a: &Spec, b: &Spec) -> bool {
+        (**self).same_task(a, b)
+    }
+    fn cumulative_scores(&self) -> bool {
+        (**self).cumulative_scores()
     }
 }
 

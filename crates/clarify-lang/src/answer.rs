@@ -297,7 +297,9 @@ fn bare_number(t: &[String], dt: f64) -> Option<(Option<f64>, Option<f64>)> {
 
 /// What an answer teaches about the question it answers; empty when it cannot be read.
 pub fn interpret(vocab: &Vocabulary, contrast: &Contrast, facts: &Facts) -> Vec<Constraint> {
-    if contrast.question.attribute == "open" {
+    if contrast.question.attribute == "open"
+        || (contrast.question.attribute == "confirm" && facts.yes != Some(true))
+    {
         return open_constraints(facts);
     }
     if let Some(goal) = &contrast.goal {

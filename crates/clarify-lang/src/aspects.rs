@@ -44,6 +44,20 @@ impl Aspects {
         };
         let mut a = Aspects::default();
         a.walk(&node, None);
+        if matches!(spec, Spec::Stl(_)) {
+            // "No deadline" has two spellings (no window, or the whole horizon); one form
+            // keeps answers about timing comparable with every formula.
+            let whole = Interval::new(0.0, vocab.horizon);
+            for g in a.goals.values_mut() {
+                match g.window {
+                    None => g.window = Some(whole),
+                    Some(w) if w.lo <= 1e-9 && w.hi >= vocab.horizon - 1e-9 => {
+                        g.window = Some(whole)
+                    }
+                    Some(_) => {}
+                }
+            }
+        }
         a
     }
 
@@ -329,8 +343,8 @@ impl Difference {
     }
 }
 
-/// Every difference between two aspect sets, most important first: which object, then what to
-/// avoid, then order, then timing, then alternatives and repetition.
+/// Every difference between two aspect sets, most important first: which object, then order,
+/// timing, alternatives and repetition, then what to avoid.
 pub fn differences(best: &Aspects, challenger: &Aspects) -> Vec<Difference> {
     let mut out = Vec::new();
     let only = |a: &Aspects, b: &Aspects| -> Vec<String> {
@@ -345,12 +359,6 @@ pub fn differences(best: &Aspects, challenger: &Aspects) -> Vec<Difference> {
         out.push(Difference::Object {
             only_best: ob,
             only_challenger: oc,
-        });
-    }
-    for id in best.avoid.symmetric_difference(&challenger.avoid) {
-        out.push(Difference::Avoid {
-            id: id.clone(),
-            in_best: best.avoid.contains(id),
         });
     }
     for (first, then) in best.before.symmetric_difference(&challenger.before) {
@@ -392,6 +400,14 @@ pub fn differences(best: &Aspects, challenger: &Aspects) -> Vec<Difference> {
         out.push(Difference::Repeat {
             goal: goal.clone(),
             in_best: best.repeat.contains(goal),
+        });
+    }
+    // Last: a plan that keeps clear of more than asked usually still does the task, while a
+    // wrong goal, order or time never does, so those are worth the earlier questions.
+    for id in best.avoid.symmetric_difference(&challenger.avoid) {
+        out.push(Difference::Avoid {
+            id: id.clone(),
+            in_best: best.avoid.contains(id),
         });
     }
     if out.is_empty() {

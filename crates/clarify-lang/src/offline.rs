@@ -154,12 +154,14 @@ impl LanguageModule for OfflineLanguage {
             Some(c) => c.clone(),
             None => self.contrast(best, challenger, self.asked.len()),
         };
-        let taught = self.learn_from(&c, answer);
+        self.learn_from(&c, answer);
         let (a, b) = (
             Aspects::of(best, &self.vocab),
             Aspects::of(challenger, &self.vocab),
         );
-        Ok((utility(&taught, &a), utility(&taught, &b)))
+        // Every answer so far, not only this one: a challenger that matches the aspect just
+        // asked about but breaks an earlier answer is not a good reading.
+        Ok((utility(&self.learned, &a), utility(&self.learned, &b)))
     }
 
     fn regenerate(
@@ -199,7 +201,19 @@ impl LanguageModule for OfflineLanguage {
     }
 
     fn ground(&self, spec: &Spec) -> Option<Spec> {
+        // A decoded formula that contradicts an answer already given is not a reading worth
+        // asking about again.
         ground_spec(&self.vocab, spec)
+            .filter(|g| consistent(&self.learned, &Aspects::of(g, &self.vocab)))
+    }
+
+    fn same_task(&self, a: &Spec, b: &Spec) -> bool {
+        let (x, y) = (Aspects::of(a, &self.vocab), Aspects::of(b, &self.vocab));
+        differences(&x, &y).iter().all(|d| *d == Difference::Same)
+    }
+
+    fn cumulative_scores(&self) -> bool {
+        true
     }
 }
 

@@ -91,6 +91,7 @@ impl<P> RuleUser<P> {
             "choice" => self.choice(noisy),
             "repeat" => self.repeat(&mentioned, noisy),
             "open" => self.volunteer(),
+            "confirm" => self.confirm(&mentioned),
             _ => self.pick(&["Yes.", "Yes, that's right.", "Sounds good."]),
         };
         self.decorate(core)
@@ -337,6 +338,28 @@ impl<P> RuleUser<P> {
                 "Every one of them.",
             ])
         }
+    }
+
+    /// A summary read back to the user: agreed to only when it names exactly the goals and
+    /// the things to avoid of φ*; otherwise corrected with one fact, as an open answer.
+    fn confirm(&mut self, mentioned: &[String]) -> String {
+        let goals = self.truth.goal_ids();
+        let named_all = goals.iter().all(|g| mentioned.contains(g))
+            && self.truth.avoid.iter().all(|z| mentioned.contains(z));
+        let nothing_else = mentioned
+            .iter()
+            .all(|m| goals.contains(m) || self.truth.avoid.contains(m));
+        if named_all && nothing_else {
+            return self.pick(&["Yes.", "Yes, that's right.", "Sounds good."]);
+        }
+        let fact = if let Some(g) = goals.iter().find(|g| !mentioned.contains(g)) {
+            format!("I want you to go to {}.", describe(&self.vocab, g, &[]))
+        } else if let Some(z) = self.truth.avoid.iter().find(|z| !mentioned.contains(z)) {
+            format!("Stay away from {}.", describe(&self.vocab, z, &[]))
+        } else {
+            self.volunteer()
+        };
+        format!("Not quite. {fact}")
     }
 
     /// One aspect of φ* for an open question, a different one each time (low initiative).

@@ -65,9 +65,13 @@ impl Default for EpisodeConfig {
                     lower: -3.0,
                     upper: 3.0,
                 },
+                // Outputs are standardised, so a signal variance far below 1 says "it is all
+                // noise": with a handful of noisy priors the likelihood likes that flat
+                // reading, which erases the ranking the language module gave.
+                outputscale_bounds: (0.25, 20.0),
                 ..GpConfig::default()
             },
-            prior_noise_var: 0.04,
+            prior_noise_var: 0.01,
             answer_noise_var: 0.0025,
             seed: 0,
         }

@@ -17,7 +17,7 @@ use crate::journal::{
     CandidateRecord, EndRecord, GpRecord, HeaderRecord, JOURNAL_VERSION, Journal, JournalContents,
     ObservationKind, ObservationRecord, QueryRecord, Record, RoundRecord, SpecRecord,
 };
-use crate::pool::{build_pool, canonical_formula, checked_points};
+use crate::pool::{Origin, PoolEntry, build_pool, canonical_formula, checked_points};
 use crate::stopping::{EntropyPlateau, EntropyScope, StopMode, StopReason};
 use crate::traits::{
     Candidate, LanguageModule, LatentCodec, PlanSummary, Question, SpecPlanner, Turn,
@@ -628,8 +628,23 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         let predictions = work.gp.predict(&points)?;
         let noise = work.gp.observation_noise(self.config.answer_noise_var);
         let best_formula = work.best.formula.clone();
+        // A challenger the user could not tell from φ_best wastes the question; only when
+        // every pool point is such a twin does the loop fall back to asking about one.
+        let language = &self.language;
+        let best_spec = &work.best.spec;
+        // Samples were grounded when drawn; a candidate kept from an earlier round may since
+        // have been ruled out by an answer, and asking about it again would repeat a question.
+        let ruled_out = |e: &PoolEntry| {
+            matches!(e.origin, Origin::Candidate(_)) && language.ground(&e.spec).is_none()
+        };
         let choice = choose_challenger(&predictions, noise, self.config.lambda, |i| {
-            pool.entries[i].formula == best_formula
+            let e = &pool.entries[i];
+            e.formula == best_formula || language.same_task(best_spec, &e.spec) || ruled_out(e)
+        })
+        .or_else(|| {
+            choose_challenger(&predictions, noise, self.config.lambda, |i| {
+                pool.entries[i].formula == best_formula
+            })
         });
         work.timings.gp_ms += ms(t);
         let Some(choice) = choice else {
@@ -792,6 +807,12 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             next_candidates: outcome.next.iter().map(CandidateRecord::of).collect(),
             timings: work.timings,
         };
+        // A cumulative score reflects everything said so far, so it supersedes an older one for
+        // the same formula instead of contradicting it in the GP.
+        if self.language.cumulative_scores() {
+            self.answers
+                .retain(|o| !outcome.added.iter().any(|n| n.formula == o.formula));
+        }
         self.answers.extend(outcome.added);
         self.dialogue.push(outcome.turn);
         self.timings.add(&work.timings);
