@@ -60,6 +60,7 @@ pub fn stlpy_reach_avoid(t: usize) -> (Scene, Formula, MilpConfig) {
         deadline_slack: 0.0,
         hard_avoid_kinds: vec![],
         bisection_tolerance: 0.01,
+        route_guide: false,
     };
     (scene, spec, config)
 }

@@ -6,6 +6,7 @@
 //!   geometry  scene shapes → unions of unit-normal polytopes (inner/outer approximations)
 //!   nnf       STL → negation normal form over linear atoms, propositions grounded
 //!   encode    dynamics + big-M encoding with tight per-atom M and hard-constraint shortcuts
+//!   route     floor-plan route search and the convex free cells along it (Go2 sites)
 //!   benchmark stlpy's reach-avoid problem, shared by the bench and bench/stlpy/
 //!   solve     back ends (CBC default, microlp, HiGHS), time limit, margin bisection
 //! ```
@@ -20,6 +21,7 @@ pub mod benchmark;
 mod encode;
 pub mod geometry;
 pub mod nnf;
+pub mod route;
 mod solve;
 
 use std::time::{Duration, Instant};
@@ -112,6 +114,9 @@ pub struct MilpConfig {
     pub hard_avoid_kinds: Vec<String>,
     /// Bisection stops when the bracket on the best margin is narrower than this (metres).
     pub bisection_tolerance: f64,
+    /// Plan around the hard obstacles through a corridor of free cells found by a route
+    /// search (2-D only; see [`route`]) before falling back to lazy obstacle constraints.
+    pub route_guide: bool,
 }
 
 impl MilpConfig {
@@ -148,6 +153,7 @@ impl MilpConfig {
                 vec![]
             },
             bisection_tolerance: 0.01,
+            route_guide: go2,
         }
     }
 }

@@ -15,9 +15,11 @@ use super::encode::{
     Program, add_segment_avoidance, axis_limit, dynamics_program, encode_formula, octagon_face,
 };
 use super::geometry::{Approx, Region, region_of};
-use super::nnf::{Grounding, normal_form};
+use super::nnf::{Grounding, Nnf, normal_form};
+use super::route::{FreeSpace, add_corridor, segments_in_cells, timed_route};
 use super::{Dynamics, DynamicsKind, MilpConfig, MilpError, MilpSolution, Objective, SpeedNorm};
-use crate::planner::{MetricTrajectory, SolverStats};
+use crate::planner::{MetricTrajectory, SolverStats, Trajectory, verify};
+use clarify_logic::Spec;
 
 #[cfg(not(any(feature = "cbc", feature = "microlp", feature = "highs")))]
 compile_error!("clarify-plan needs one MILP back end: enable feature `cbc`, `microlp` or `highs`");
@@ -110,12 +112,30 @@ pub fn solve_once(
         },
     )?;
     let hard = hard_regions(scene, formula, config)?;
+    let mut slack = config.deadline_slack;
+    if config.route_guide && dim == 2 && !hard.is_empty() {
+        let problem = Guide {
+            scene,
+            formula,
+            nnf: &nnf,
+            hard: &hard,
+            config,
+            margin,
+            steps,
+            dt,
+            times: &times,
+        };
+        match problem.solve(&mut slack, started, time_limit) {
+            Guided::Solved(sol) => return Ok(sol),
+            Guided::Infeasible(e) => return Err(e),
+            Guided::Fallback => {}
+        }
+    }
     // Lazy constraint generation for the static structure: solve with the obstacles that a
     // previous solution ran into, check every segment against all of them, add the ones hit,
     // repeat. A site has dozens of walls but a route only ever meets a few of them.
     let mut active: Vec<usize> = Vec::new();
     let mut rounds = 0u32;
-    let mut slack = config.deadline_slack;
     loop {
         rounds += 1;
         let left = time_limit.saturating_sub(started.elapsed());
@@ -185,6 +205,265 @@ pub fn solve_once(
         }
         active.extend(hit);
     }
+}
+
+/// Share of the time limit the obstacle-free relaxation may use to find its guide path.
+const RELAXATION_SHARE: f64 = 0.25;
+
+/// Most time the relaxation may take: its first incumbent is a good enough guide, and the
+/// L1 optimality proof is what takes CBC long.
+const RELAXATION_CAP: Duration = Duration::from_millis(250);
+
+/// How a route-guided attempt ended.
+enum Guided {
+    /// A plan inside the corridor.
+    Solved(MilpSolution),
+    /// The relaxation without obstacles is infeasible, so the spec is too.
+    Infeasible(MilpError),
+    /// No corridor plan; the lazy encoding takes over with the time that is left.
+    Fallback,
+}
+
+/// One route-guided solve (2-D sites): the spec without the hard obstacles gives the order
+/// and rough places of the visits, a grid route joins them around the obstacles, and the
+/// spec is solved again with every segment kept inside the free cells along that route.
+struct Guide<'a> {
+    scene: &'a Scene,
+    formula: &'a Formula,
+    nnf: &'a Nnf,
+    hard: &'a [(String, Region)],
+    config: &'a MilpConfig,
+    margin: f64,
+    steps: usize,
+    dt: f64,
+    times: &'a [f64],
+}
+
+impl Guide<'_> {
+    /// Exact robustness of a candidate under the spec (−∞ when it cannot be evaluated).
+    fn exact_robustness(&self, trajectory: &MetricTrajectory) -> f64 {
+        let spec = Spec::Stl(self.formula.clone());
+        verify(self.scene, &spec, &Trajectory::Metric(trajectory.clone()))
+            .unwrap_or(f64::NEG_INFINITY)
+    }
+
+    fn program(&self, slack: f64, objective: Objective) -> Program {
+        let c = self.config;
+        let mut program = dynamics_program(
+            &c.dynamics,
+            self.scene.start,
+            self.scene.bounds,
+            self.steps,
+            self.dt,
+        );
+        if objective == Objective::ControlL1 {
+            add_control_l1(&mut program);
+        }
+        encode_formula(&mut program, self.nnf, self.times, self.margin, slack);
+        program
+    }
+
+    /// The regions of the spec's goal propositions (every object it names outside `avoid`).
+    fn goal_regions(&self) -> Vec<Region> {
+        self.formula
+            .props()
+            .into_iter()
+            .filter(|p| p.name != "avoid")
+            .filter_map(|p| self.scene.object(p.args.first()?))
+            .filter_map(|o| region_of(&o.geometry, 2, Approx::Inner).ok())
+            .collect()
+    }
+
+    /// Solves `program`, or says why not; `Ok(None)` when the solver proved it infeasible.
+    fn run(
+        &self,
+        program: Program,
+        time_limit: Duration,
+    ) -> Result<Option<(MetricTrajectory, &'static str, usize)>, MilpError> {
+        if program.trivially_false {
+            return Ok(None);
+        }
+        let binaries = program.binaries;
+        let controls = program.controls.clone();
+        match run_backend(
+            self.config.backend,
+            program,
+            &controls,
+            time_limit,
+            self.margin,
+        ) {
+            Ok((values, status)) => Ok(Some((
+                rollout(&self.config.dynamics, self.scene.start, &values, self.dt),
+                status,
+                binaries,
+            ))),
+            Err(MilpError::Infeasible(_)) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
+    fn solve(&self, slack: &mut f64, started: Instant, time_limit: Duration) -> Guided {
+        let left = || time_limit.saturating_sub(started.elapsed());
+        // The relaxation: shortest controls (L1) make the guide go straight to each visit.
+        let relaxed = loop {
+            let budget = left().mul_f64(RELAXATION_SHARE).min(RELAXATION_CAP);
+            match self.run(self.program(*slack, Objective::ControlL1), budget) {
+                Ok(Some(found)) => break found.0,
+                Ok(None) if *slack > 0.0 => *slack = 0.0,
+                Ok(None) => {
+                    return Guided::Infeasible(MilpError::Infeasible(format!(
+                        "no trajectory satisfies the spec with margin {} even without the \
+                         walls and keep-out zones of `{}`",
+                        self.margin, self.scene.name
+                    )));
+                }
+                Err(_) => return Guided::Fallback,
+            }
+        };
+        let relaxed_ms = started.elapsed().as_secs_f64() * 1e3;
+        let pieces = self
+            .hard
+            .iter()
+            .flat_map(|(_, r)| r.pieces.iter().cloned())
+            .collect();
+        let space = FreeSpace::new(self.scene.bounds, pieces);
+        let goals = self.goal_regions();
+        let (guide, guide_times) = key_points(&relaxed, &goals);
+        // A guide point inside goal regions must stay inside them (by the margin) when it is
+        // moved off the inflated obstacles.
+        let keeps = |p: [f64; 2], c: [f64; 2]| {
+            goals.iter().all(|g| {
+                let depth = |q: [f64; 2]| {
+                    g.pieces
+                        .iter()
+                        .map(|piece| piece.depth([q[0], q[1], 0.0]))
+                        .fold(f64::NEG_INFINITY, f64::max)
+                };
+                depth(p) < 0.0 || depth(c) >= self.margin
+            })
+        };
+        let Some((route, guide_at)) = space.route(&guide, &keeps) else {
+            return Guided::Fallback;
+        };
+        let Some((cells, switches)) = space.corridor(&route) else {
+            return Guided::Fallback;
+        };
+        // First try the route itself, timed after the guide: often it already meets the spec
+        // with the margin, and then no second MILP is needed.
+        let c = self.config;
+        let horizon = self.steps as f64 * self.dt;
+        if let Some((times, points)) = timed_route(
+            &route,
+            &guide_at
+                .iter()
+                .copied()
+                .zip(guide_times.iter().copied())
+                .collect::<Vec<_>>(),
+            &cells,
+            &switches,
+            c.dynamics.max_speed,
+            self.scene.dt,
+            horizon,
+        ) {
+            let trajectory = MetricTrajectory {
+                times,
+                positions: points.iter().map(|p| [p[0], p[1], 0.0]).collect(),
+                configurations: Vec::new(),
+            };
+            if self.exact_robustness(&trajectory) >= self.margin {
+                let mut counters = BTreeMap::new();
+                counters.insert("binaries".to_string(), 0.0);
+                counters.insert("corridor_cells".to_string(), cells.len() as f64);
+                counters.insert("route_guided".to_string(), 1.0);
+                counters.insert("relaxation_ms".to_string(), relaxed_ms);
+                counters.insert(
+                    "solve_ms".to_string(),
+                    started.elapsed().as_secs_f64() * 1e3,
+                );
+                return Guided::Solved(MilpSolution {
+                    trajectory,
+                    margin: self.margin,
+                    stats: SolverStats {
+                        status: "timed_route".into(),
+                        iterations: 1,
+                        starts: 1,
+                        objective: None,
+                        counters,
+                    },
+                });
+            }
+        }
+        let route_ms = started.elapsed().as_secs_f64() * 1e3 - relaxed_ms;
+        let mut program = self.program(*slack, self.config.objective);
+        add_corridor(&mut program, &cells);
+        let Ok(Some((trajectory, status, binaries))) = self.run(program, left()) else {
+            return Guided::Fallback;
+        };
+        let planar: Vec<[f64; 2]> = trajectory.positions.iter().map(|p| [p[0], p[1]]).collect();
+        // The rollout clamps controls; make sure that kept every segment in the corridor.
+        if !segments_in_cells(&planar, &cells)
+            && self.hard.iter().any(|(_, r)| enters(r, &trajectory))
+        {
+            return Guided::Fallback;
+        }
+        let mut counters = BTreeMap::new();
+        counters.insert("binaries".to_string(), binaries as f64);
+        counters.insert("corridor_cells".to_string(), cells.len() as f64);
+        counters.insert("route_guided".to_string(), 1.0);
+        counters.insert("relaxation_ms".to_string(), relaxed_ms);
+        counters.insert("route_ms".to_string(), route_ms);
+        counters.insert("steps".to_string(), self.steps as f64);
+        counters.insert("plan_dt".to_string(), self.dt);
+        counters.insert("deadline_slack_s".to_string(), *slack);
+        counters.insert(
+            "solve_ms".to_string(),
+            started.elapsed().as_secs_f64() * 1e3,
+        );
+        Guided::Solved(MilpSolution {
+            trajectory,
+            margin: self.margin,
+            stats: SolverStats {
+                status: status.to_string(),
+                iterations: 1,
+                starts: 1,
+                objective: None,
+                counters,
+            },
+        })
+    }
+}
+
+/// The guide's visits with their times: the start, then each sample inside a goal region
+/// where the guide enters or leaves a region, turns or changes speed. The moves between
+/// visits say nothing the route search does not redo around the walls (and following them
+/// would drag the route through whatever room lies on the straight line).
+fn key_points(guide: &MetricTrajectory, goals: &[Region]) -> (Vec<[f64; 2]>, Vec<f64>) {
+    let p = &guide.positions;
+    let inside = |i: usize| -> Vec<bool> {
+        goals
+            .iter()
+            .map(|g| g.pieces.iter().any(|piece| piece.depth(p[i]) >= 0.0))
+            .collect()
+    };
+    let keep = |i: usize| {
+        if i == 0 {
+            return true;
+        }
+        let here = inside(i);
+        if !here.iter().any(|b| *b) {
+            return false;
+        }
+        if i + 1 == p.len() || here != inside(i - 1) || here != inside(i + 1) {
+            return true;
+        }
+        let before = [p[i][0] - p[i - 1][0], p[i][1] - p[i - 1][1]];
+        let after = [p[i + 1][0] - p[i][0], p[i + 1][1] - p[i][1]];
+        (before[0] - after[0]).hypot(before[1] - after[1]) > 1e-3
+    };
+    (0..p.len())
+        .filter(|&i| keep(i))
+        .map(|i| ([p[i][0], p[i][1]], guide.times[i]))
+        .unzip()
 }
 
 /// The static obstacles every plan keeps its footprint out of, inflated by the robot radius.

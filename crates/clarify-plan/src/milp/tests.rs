@@ -237,3 +237,46 @@ fn the_pure_rust_back_end_plans_the_same_reach() {
         .expect("microlp solves it");
     assert!(p.robustness >= 0.0);
 }
+
+#[test]
+fn site_at_propositions_ground_to_regions_inside_the_named_place() {
+    use crate::milp::geometry::{Approx, region_of};
+    for name in ["school", "factory"] {
+        let scene = clarify_scene::load(name).expect("site loads");
+        for id in scene.goal_ids() {
+            let object = scene.object(id).expect("goal exists");
+            let region = region_of(&object.geometry, 2, Approx::Inner).expect("region");
+            let prop = clarify_logic::stl::Prop {
+                name: "at".into(),
+                args: vec![id.to_string()],
+            };
+            let [lo, hi] = scene.bounds;
+            let mut inside = 0;
+            for i in 0..=60 {
+                for j in 0..=60 {
+                    let p = [
+                        lo[0] + (hi[0] - lo[0]) * f64::from(i) / 60.0,
+                        lo[1] + (hi[1] - lo[1]) * f64::from(j) / 60.0,
+                        0.0,
+                    ];
+                    let depth = region
+                        .pieces
+                        .iter()
+                        .map(|q| q.depth(p))
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    let exact = scene.proposition_robustness(&prop, p).expect("at(X)");
+                    // Where the MILP counts at(X) as true (depth ≥ margin ≥ 0), the exact
+                    // robustness is at least that depth: a MILP margin is a real margin.
+                    assert!(
+                        depth < 0.0 || exact >= depth - 1e-9,
+                        "{name} at({id}) at {p:?}"
+                    );
+                    inside += usize::from(exact > 0.0 && depth < 0.0);
+                }
+            }
+            // The inner approximation is exact for the sites' polygons: nothing inside the
+            // place falls outside the MILP's region by more than the grid can show.
+            assert_eq!(inside, 0, "{name}: at({id}) misses points inside the place");
+        }
+    }
+}

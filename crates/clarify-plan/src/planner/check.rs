@@ -98,7 +98,13 @@ pub(super) fn ltl_robustness(
                 path.nodes[i - 1]
             )));
         }
-        letters.push(letter(labels));
+        // A City proposition is spelt `X` or `at(X)` (DESIGN §9 lists `at(ID)`); the node's
+        // letter holds both spellings so either formula is checked against the same map.
+        let spelt: Vec<String> = labels
+            .iter()
+            .flat_map(|l| [l.clone(), format!("at({l})")])
+            .collect();
+        letters.push(letter(&spelt));
     }
     let holds = match path.cycle_start {
         None => {

@@ -363,6 +363,16 @@ mod tests {
             verify(&scene, &reach_c, &graph_path(&[0, 1], None)),
             Ok(f64::NEG_INFINITY)
         );
+        let reach_at_c = Spec::Ltl(Ltl::finally(Ltl::prop("at(c)")));
+        assert_eq!(
+            verify(&scene, &reach_at_c, &graph_path(&[0, 1, 2], None)),
+            Ok(f64::INFINITY),
+            "at(c) reads the label c"
+        );
+        assert_eq!(
+            verify(&scene, &reach_at_c, &graph_path(&[0, 1], None)),
+            Ok(f64::NEG_INFINITY)
+        );
         let patrol = Spec::Ltl(Ltl::and(
             Ltl::globally(Ltl::finally(Ltl::prop("a"))),
             Ltl::globally(Ltl::finally(Ltl::prop("c"))),

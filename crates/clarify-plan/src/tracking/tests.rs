@@ -201,6 +201,41 @@ struct SiteTotals {
     collisions: usize,
     unsatisfied: usize,
     min_clearance: f64,
+    tracking_error_mean: f64,
+    tracking_error_max: f64,
+    /// Wall time of every planning call in ms, planned or not, sorted.
+    plan_ms: Vec<f64>,
+    execute_s: f64,
+}
+
+impl SiteTotals {
+    /// The `q`-quantile of the planning times (nearest rank).
+    fn plan_quantile(&self, q: f64) -> f64 {
+        let n = self.plan_ms.len();
+        if n == 0 {
+            return f64::NAN;
+        }
+        self.plan_ms[((q * n as f64).ceil() as usize).clamp(1, n) - 1]
+    }
+
+    fn summary(&self, name: &str) -> String {
+        format!(
+            "{name}: planned {}/{} | plan ms median {:.0} p90 {:.0} max {:.0} | collisions {} \
+             | min clearance {:.3} m | tracking error mean {:.3} m max {:.3} m | executed path \
+             violates spec in {} | execution {:.1} s total",
+            self.executed,
+            self.executed + self.not_planned,
+            self.plan_quantile(0.5),
+            self.plan_quantile(0.9),
+            self.plan_quantile(1.0),
+            self.collisions,
+            self.min_clearance,
+            self.tracking_error_mean,
+            self.tracking_error_max,
+            self.unsatisfied,
+            self.execute_s,
+        )
+    }
 }
 
 /// Plans and executes `runs` seeded tasks in `scene` (noisy actuation, perturbed heading).
@@ -214,9 +249,13 @@ fn site_runs(scene: &Scene, runs: u64, time_limit: Duration) -> SiteTotals {
         min_clearance: f64::INFINITY,
         ..SiteTotals::default()
     };
+    let mut error_sum = 0.0;
     for seed in 0..runs {
         let (task_scene, spec) = site_task(scene, seed);
-        let Ok(plan) = MilpPlanner::new().plan(&task_scene, &spec, &options) else {
+        let started = std::time::Instant::now();
+        let planned = MilpPlanner::new().plan(&task_scene, &spec, &options);
+        totals.plan_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        let Ok(plan) = planned else {
             totals.not_planned += 1;
             continue;
         };
@@ -229,32 +268,38 @@ fn site_runs(scene: &Scene, runs: u64, time_limit: Duration) -> SiteTotals {
         totals.collisions += run.report.collisions;
         totals.unsatisfied += usize::from(!run.report.satisfied);
         totals.min_clearance = totals.min_clearance.min(run.report.min_clearance);
+        error_sum += run.report.tracking_error_mean;
+        totals.tracking_error_max = totals.tracking_error_max.max(run.report.tracking_error_max);
+        totals.execute_s += run.report.wall_ms / 1e3;
     }
+    totals.tracking_error_mean = error_sum / totals.executed.max(1) as f64;
+    totals.plan_ms.sort_by(f64::total_cmp);
     totals
 }
 
 fn assert_site_is_safe(name: &str, runs: u64, time_limit: Duration) {
     let scene = clarify_scene::load(name).expect("built-in site loads");
     let totals = site_runs(&scene, runs, time_limit);
-    eprintln!("{name}: {totals:?}");
+    eprintln!("{}", totals.summary(name));
     assert_eq!(totals.collisions, 0, "{totals:?}");
+    // Route guidance plans every feasible task of this generator well inside the limit.
     assert!(
-        totals.executed * 2 >= runs as usize,
+        totals.executed * 10 >= runs as usize * 9,
         "too few tasks planned: {totals:?}"
     );
 }
 
 #[test]
-fn seeded_school_runs_never_collide() {
-    assert_site_is_safe("school", 12, Duration::from_secs(4));
+fn twenty_seeded_school_runs_never_collide() {
+    assert_site_is_safe("school", 20, Duration::from_secs(5));
 }
 
 #[test]
-fn seeded_factory_runs_never_collide() {
-    assert_site_is_safe("factory", 12, Duration::from_secs(4));
+fn twenty_seeded_factory_runs_never_collide() {
+    assert_site_is_safe("factory", 20, Duration::from_secs(5));
 }
 
-/// The full acceptance run (about 5 min per site on 2 busy cores):
+/// The full acceptance run (route-guided planning keeps it to a few minutes per site):
 /// `cargo test --release -p clarify-plan hundred -- --ignored --nocapture`.
 #[test]
 #[ignore]
