@@ -4,13 +4,15 @@
 //! match and cue strength, filtered by every constraint learned so far, compiled to formulas,
 //! deduplicated, best first, with priors in [0, 1].
 
+mod tree;
+
 use std::collections::BTreeSet;
 
 use clarify_bal::Candidate;
 
 use crate::aspects::{Aspects, canonical};
 use crate::constraints::{Constraint, consistent};
-use crate::instruction::{Analysis, Role};
+use crate::instruction::{Analysis, GoalTree, Role};
 use crate::sketch::{Combine, Goal, Sketch};
 use crate::vocab::{Logic, Vocabulary};
 
@@ -45,8 +47,13 @@ struct Structure {
     combine: Combine,
     order: Vec<usize>,
     precedences: Vec<(usize, usize)>,
+    /// How the goals (by slot) nest, for a list of alternatives; `combine` is then unused.
+    tree: Option<GoalTree>,
     p: f64,
 }
+
+/// A scored reading before compilation: the sketch and, for alternatives, its goal tree.
+type Scored = (f64, Sketch, Option<GoalTree>);
 
 /// Builds the candidate set for an analysed instruction under the learned constraints.
 pub fn build(
@@ -63,7 +70,7 @@ pub fn build(
     let avoid_sets = avoid_sets(vocab, analysis, learned, &slots);
     let repeat = repeat(vocab, analysis, learned);
     let combos = goal_combinations(&slots, 24);
-    let mut scored: Vec<(f64, Sketch)> = Vec::new();
+    let mut scored: Vec<Scored> = Vec::new();
     for (goals, pg) in &combos {
         for st in &structures {
             for (avoid, pa) in &avoid_sets {
@@ -80,7 +87,7 @@ pub fn build(
                     .cloned()
                     .collect();
                 sketch.repeat = repeat;
-                scored.push((pg * st.p * pa, sketch));
+                scored.push((pg * st.p * pa, sketch, st.tree.clone()));
             }
         }
     }
@@ -90,15 +97,18 @@ pub fn build(
 /// Compiles, filters by the learned constraints, deduplicates and turns scores into priors.
 fn finish(
     vocab: &Vocabulary,
-    mut scored: Vec<(f64, Sketch)>,
+    mut scored: Vec<Scored>,
     learned: &[Constraint],
     config: CandidateConfig,
 ) -> Vec<Candidate> {
     scored.sort_by(|a, b| b.0.total_cmp(&a.0));
     let mut seen = BTreeSet::new();
     let mut out: Vec<(f64, Candidate)> = Vec::new();
-    for (p, sketch) in scored {
-        let spec = sketch.compile(vocab);
+    for (p, sketch, nesting) in scored {
+        let spec = match &nesting {
+            Some(t) => tree::compile(vocab, &sketch, t),
+            None => sketch.compile(vocab),
+        };
         if !consistent(learned, &Aspects::of(&spec, vocab)) || !seen.insert(canonical(&spec)) {
             continue;
         }
@@ -139,6 +149,21 @@ fn goal_slots(
             _ => None,
         })
         .collect();
+    // what the instruction names precisely as something to keep clear of is no goal reading
+    let avoided: BTreeSet<&str> = analysis
+        .mentions
+        .iter()
+        .filter(|m| m.role == Role::Avoid && m.matches.len() == 1)
+        .filter_map(|m| m.matches.first().map(|x| x.id.as_str()))
+        .collect();
+    // nor is a referent another goal mention names precisely ("the cube" among "the blue
+    // cube" and "the yellow cube" is a third cube)
+    let named: BTreeSet<&str> = analysis
+        .mentions
+        .iter()
+        .filter(|m| m.role == Role::Goal && m.matches.len() == 1)
+        .filter_map(|m| m.matches.first().map(|x| x.id.as_str()))
+        .collect();
     let mut slots: Vec<Vec<(String, f64, Option<usize>)>> = Vec::new();
     let mut mention_slot = vec![None; analysis.mentions.len()];
     for (mi, m) in analysis.mentions.iter().enumerate() {
@@ -146,17 +171,30 @@ fn goal_slots(
             continue;
         }
         // a repeated mention of the same referent is the same goal ("go to X … X has to come
-        // before Y"), not a second one
+        // before Y"), not a second one; within one sentence the same words twice are two goals
+        // ("the orange ball, and the orange ball")
         let ids = |m: &crate::instruction::Mention| -> BTreeSet<String> {
             m.matches.iter().map(|x| x.id.clone()).collect()
         };
-        let same = (0..mi).find(|&e| {
-            let earlier = &analysis.mentions[e];
-            earlier.role == Role::Goal
-                && mention_slot[e].is_some()
-                && earlier.matches.first().map(|x| &x.id) == m.matches.first().map(|x| &x.id)
-                && (m.matches.len() == 1 || ids(earlier) == ids(m))
-        });
+        let earlier: Vec<usize> = (0..mi)
+            .filter(|&e| {
+                let x = &analysis.mentions[e];
+                x.role == Role::Goal && mention_slot[e].is_some() && x.sentence != m.sentence
+            })
+            .collect();
+        let top = |x: &crate::instruction::Mention| x.matches.first().map(|x| x.id.clone());
+        // the same words first, then a precise earlier mention of the same referent; a vague
+        // earlier one that may mean it is another goal (precise names leave its readings)
+        let same = earlier
+            .iter()
+            .copied()
+            .find(|&e| ids(&analysis.mentions[e]) == ids(m))
+            .or_else(|| {
+                earlier.iter().copied().find(|&e| {
+                    let x = &analysis.mentions[e];
+                    x.matches.len() == 1 && top(x) == top(m)
+                })
+            });
         if let Some(e) = same {
             mention_slot[mi] = mention_slot[e];
             continue;
@@ -165,6 +203,8 @@ fn goal_slots(
             .matches
             .iter()
             .filter(|x| !unwanted.contains(x.id.as_str()))
+            .filter(|x| m.matches.len() == 1 || !avoided.contains(x.id.as_str()))
+            .filter(|x| m.matches.len() == 1 || !named.contains(x.id.as_str()))
             .filter(|x| vocab.get(&x.id).is_some_and(|r| r.goal_ok))
             .take(config.max_options)
             .map(|x| (x.id.clone(), x.score, Some(mi)))
@@ -291,6 +331,7 @@ fn structures(
             combine: Combine::All,
             order: natural,
             precedences: vec![],
+            tree: None,
             p: 1.0,
         }];
     }
@@ -324,22 +365,47 @@ fn structures(
         combine: Combine::All,
         order: natural.clone(),
         precedences: prec,
+        tree: None,
         p,
     };
     let seq = |p: f64| Structure {
         combine: Combine::Sequence,
         order: sequence.clone(),
         precedences: vec![],
+        tree: None,
         p,
     };
     let mut out = if !precedences.is_empty() {
         vec![all(precedences.clone(), 0.8), seq(0.15), all(vec![], 0.05)]
+    } else if let Some(t) = analysis
+        .tree
+        .as_ref()
+        .and_then(|t| slot_tree(t, mention_slot, n))
+    {
+        vec![
+            Structure {
+                combine: Combine::All,
+                order: natural.clone(),
+                precedences: vec![],
+                tree: Some(t),
+                p: 0.75,
+            },
+            Structure {
+                combine: Combine::Any,
+                order: natural.clone(),
+                precedences: vec![],
+                tree: None,
+                p: 0.1,
+            },
+            all(vec![], 0.15),
+        ]
     } else if analysis.combine == Some(Combine::Any) {
         vec![
             Structure {
                 combine: Combine::Any,
                 order: natural.clone(),
                 precedences: vec![],
+                tree: None,
                 p: 0.8,
             },
             all(vec![], 0.2),
@@ -364,10 +430,47 @@ fn structures(
             combine: Combine::Any,
             order: natural,
             precedences: vec![],
+            tree: None,
             p: 0.5,
         });
     }
     out
+}
+
+/// The goal tree over slots instead of mentions; a slot the tree does not mention (a goal
+/// named in another sentence) is conjoined at the root.
+fn slot_tree(tree: &GoalTree, mention_slot: &[Option<usize>], n: usize) -> Option<GoalTree> {
+    fn map(t: &GoalTree, mention_slot: &[Option<usize>]) -> Option<GoalTree> {
+        let (parts, all) = match t {
+            GoalTree::Goal(m) => {
+                return mention_slot.get(*m).copied().flatten().map(GoalTree::Goal);
+            }
+            GoalTree::All(parts) => (parts, true),
+            GoalTree::Any(parts) => (parts, false),
+        };
+        let mut kept: Vec<GoalTree> = parts.iter().filter_map(|p| map(p, mention_slot)).collect();
+        match kept.len() {
+            0 => None,
+            1 => kept.pop(),
+            _ if all => Some(GoalTree::All(kept)),
+            _ => Some(GoalTree::Any(kept)),
+        }
+    }
+    let mapped = map(tree, mention_slot)?;
+    let covered = mapped.mentions();
+    let missing: Vec<GoalTree> = (0..n)
+        .filter(|i| !covered.contains(i))
+        .map(GoalTree::Goal)
+        .collect();
+    if missing.is_empty() {
+        return Some(mapped);
+    }
+    let mut parts = match mapped {
+        GoalTree::All(parts) => parts,
+        other => vec![other],
+    };
+    parts.extend(missing);
+    Some(GoalTree::All(parts))
 }
 
 /// An order of `0..n` that respects the `(earlier, later)` pairs where it can, ties in index
@@ -498,7 +601,7 @@ fn fallback(
             avoid.iter().map(move |(set, p)| {
                 let mut s = Sketch::new(vec![Goal::new(r.id.clone())], Combine::All);
                 s.avoid = set.iter().filter(|z| **z != r.id).cloned().collect();
-                (*p, s)
+                (*p, s, None)
             })
         })
         .collect();

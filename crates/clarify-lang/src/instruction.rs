@@ -3,14 +3,19 @@
 //! and repetition cues that relate them. Candidate construction enumerates what the analysis
 //! leaves open.
 
+mod list;
+
+pub use list::GoalTree;
+
 use clarify_logic::stl::Interval;
 
 use crate::grounding::{Match, ground_expression};
-use crate::lexicon::{Cue, STAY_VERBS, VERBS, phrase_at};
+use crate::lexicon::{Cue, STAY_VERBS, VERBS, descriptor_at, phrase_at};
 use crate::sketch::Combine;
 use crate::text::{is_punct, tokens};
 use crate::timing::{TimeCue, time_at};
 use crate::vocab::Vocabulary;
+use list::Symbol;
 
 /// Whether a mention is something to reach or something to keep clear of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -49,6 +54,8 @@ pub struct Analysis {
     pub precedences: Vec<(usize, usize)>,
     /// How the goals combine, where a cue said so.
     pub combine: Option<Combine>,
+    /// How the goal list nests, when it offers alternatives ("either both A and B or C").
+    pub tree: Option<GoalTree>,
     /// A safety cue that names no referent ("carefully", "don't knock anything over").
     pub careful: bool,
     /// A repetition cue ("keep visiting", "forever").
@@ -85,6 +92,8 @@ struct Scan {
     stay_verb: bool,
     sentence: usize,
     sentence_start: usize,
+    /// The list's goals and connectives so far, over all sentences.
+    symbols: Vec<Symbol>,
 }
 
 /// Analyses an instruction against a scene's vocabulary.
@@ -97,12 +106,24 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
     while i < t.len() {
         // a name that contains cue words ("first aid point", "Bank of America") is one phrase
         if let Some(n) = names.iter().find(|n| t[i..].starts_with(n)).map(Vec::len) {
-            s.buffer.extend(t[i..i + n].iter().cloned());
+            s.buffer
+                .extend(t[i..i + n].iter().filter(|w| !is_punct(w)).cloned());
+            i += n;
+            continue;
+        }
+        // a location phrase continues the expression even where it holds a verb ("closest to
+        // you", "at the back left")
+        if !s.buffer.is_empty()
+            && let Some((words, n)) = descriptor_at(&t, i)
+        {
+            s.buffer.extend(words.iter().map(|w| w.to_string()));
             i += n;
             continue;
         }
         if let Some((cue, n)) = time_at(&t, i, vocab.dt) {
             flush(vocab, &mut a, &mut s);
+            // "not before 1 s and not after 2 s": that "and" joined two bounds, not two goals
+            drop_trailing_and(&mut s);
             attach_time(vocab, &mut a, &mut s, cue);
             i += n;
             continue;
@@ -110,7 +131,10 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
         if is_punct(&t[i]) {
             flush(vocab, &mut a, &mut s);
             // a comma continues a list ("avoid A, B, and C"); other marks end the sentence
-            if t[i] != "," {
+            if t[i] == "," {
+                s.symbols.push(Symbol::Comma);
+            } else {
+                s.symbols.push(Symbol::End);
                 end_sentence(&mut s, a.mentions.len());
             }
             i += 1;
@@ -129,6 +153,12 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
                 // a bare "No," or "Neither," answers a question; it negates no referent
                 apply_cue(&mut a, &mut s, cue, at_clause_start);
             }
+            match cue {
+                Cue::And => s.symbols.push(Symbol::And),
+                Cue::Or => s.symbols.push(Symbol::Or),
+                Cue::Both => s.symbols.push(Symbol::Both),
+                _ => {}
+            }
             i += n;
             continue;
         }
@@ -137,6 +167,8 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
             flush(vocab, &mut a, &mut s);
             if STAY_VERBS.contains(&w) {
                 s.stay_verb = true;
+                // "A and stay there for 1 s": that "and" adds a stay, not a goal
+                drop_trailing_and(&mut s);
             }
             // a new verb after an avoided referent starts a positive clause ("avoid X and go to Y")
             if s.negated_since.is_some()
@@ -153,10 +185,18 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
         i += 1;
     }
     flush(vocab, &mut a, &mut s);
+    a.tree = list::parse(&s.symbols);
     a
 }
 
-/// Referent names of two or more words that contain a cue or verb word, longest first.
+fn drop_trailing_and(s: &mut Scan) {
+    if s.symbols.last() == Some(&Symbol::And) {
+        s.symbols.pop();
+    }
+}
+
+/// Referent names of two or more tokens that contain a cue or verb word or a punctuation mark
+/// ("St. James Church", "Which Wich?"), longest first.
 fn name_sequences(vocab: &Vocabulary) -> Vec<Vec<String>> {
     let mut out: Vec<Vec<String>> = vocab
         .referents
@@ -164,9 +204,9 @@ fn name_sequences(vocab: &Vocabulary) -> Vec<Vec<String>> {
         .map(|r| tokens(&r.name))
         .filter(|n| n.len() >= 2)
         .filter(|n| {
-            n.iter()
-                .enumerate()
-                .any(|(i, w)| VERBS.contains(&w.as_str()) || phrase_at(n, i).is_some())
+            n.iter().enumerate().any(|(i, w)| {
+                VERBS.contains(&w.as_str()) || is_punct(w) || phrase_at(n, i).is_some()
+            })
         })
         .collect();
     out.sort_by_key(|n| std::cmp::Reverse(n.len()));
@@ -179,6 +219,7 @@ fn end_sentence(s: &mut Scan, mentions: usize) {
     *s = Scan {
         sentence,
         sentence_start: mentions,
+        symbols: std::mem::take(&mut s.symbols),
         ..Scan::default()
     };
 }
@@ -213,10 +254,14 @@ fn apply_cue(a: &mut Analysis, s: &mut Scan, cue: Cue, at_clause_start: bool) {
         Cue::First => s.first = true,
         Cue::Last => s.last = true,
         Cue::AnyOrder => a.combine = Some(Combine::All),
-        Cue::Or => {
+        Cue::Both => {
             if a.combine.is_none() {
-                a.combine = Some(Combine::Any);
+                a.combine = Some(Combine::All);
             }
+        }
+        Cue::Or | Cue::Either | Cue::Whichever => {
+            // alternatives outweigh a "both" that only paired two of them
+            a.combine = Some(Combine::Any);
         }
         Cue::And => {
             // a list continues the current role; nothing else to do
@@ -296,7 +341,8 @@ fn flush(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan) {
         return;
     }
     let words = std::mem::take(&mut s.buffer);
-    let matches = ground_expression(vocab, &words);
+    let mut matches = ground_expression(vocab, &words);
+    prefer_exact_name(vocab, &words, &mut matches);
     if matches.is_empty() {
         let content: Vec<&String> = words.iter().filter(|w| w.len() > 2).collect();
         if !content.is_empty() {
@@ -324,11 +370,51 @@ fn flush(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan) {
         set_time(vocab, &mut m, cue, s.stay_verb);
     }
     a.mentions.push(m);
+    if role == Role::Goal {
+        s.symbols.push(Symbol::Goal(idx));
+    }
     if role == Role::Avoid {
         s.negated_since = Some(idx);
         return;
     }
     relate(a, s, idx);
+}
+
+/// Among equally good matches, the referent whose whole name is the expression, in order,
+/// is the one meant ("Washington St @ Kneeland St" is not "Kneeland St & Washington St").
+fn prefer_exact_name(vocab: &Vocabulary, words: &[String], matches: &mut [Match]) {
+    let said: Vec<&String> = words
+        .iter()
+        .filter(|w| !matches!(w.as_str(), "the" | "a" | "an"))
+        .collect();
+    let exact = |m: &Match| {
+        vocab.get(&m.id).is_some_and(|r| {
+            let name: Vec<String> = tokens(&r.name)
+                .into_iter()
+                .filter(|w| !is_punct(w) && !matches!(w.as_str(), "the" | "a" | "an"))
+                .collect();
+            name.len() == said.len() && name.iter().zip(&said).all(|(n, w)| n == *w)
+        })
+    };
+    let best = matches.first().map_or(0.0, |m| m.score);
+    let tied: Vec<bool> = matches
+        .iter()
+        .map(|m| (m.score - best).abs() < 1e-9)
+        .collect();
+    let exact_tied: Vec<bool> = matches
+        .iter()
+        .zip(&tied)
+        .map(|(m, t)| *t && exact(m))
+        .collect();
+    if tied.iter().filter(|t| **t).count() < 2 || exact_tied.iter().filter(|e| **e).count() != 1 {
+        return;
+    }
+    for (m, e) in matches.iter_mut().zip(&exact_tied) {
+        if !e {
+            m.score *= 0.9;
+        }
+    }
+    matches.sort_by(|a, b| b.score.total_cmp(&a.score));
 }
 
 /// Records the ordering cues that the new goal mention `idx` completes.
@@ -352,10 +438,22 @@ fn relate(a: &mut Analysis, s: &mut Scan, idx: usize) {
         s.then = false;
         return;
     }
-    if let Some(g) = s.before_of.take() {
-        a.before.push((g, idx));
-    } else if let Some(g) = s.after_of.take() {
-        a.before.push((idx, g));
+    let pair = match (s.before_of.take(), s.after_of.take()) {
+        (Some(g), _) => Some((g, idx)),
+        (None, Some(g)) => Some((idx, g)),
+        (None, None) => None,
+    };
+    if let Some(pair) = pair {
+        // "A has to come before B" after the goal list constrains goals already listed: a
+        // precedence (B not before A), not the order of a visiting sequence
+        let listed_earlier = a.mentions[..s.sentence_start.min(a.mentions.len())]
+            .iter()
+            .any(|m| m.role == Role::Goal);
+        if listed_earlier {
+            a.precedences.push(pair);
+        } else {
+            a.before.push(pair);
+        }
     } else if s.first {
         let in_sentence: Vec<usize> = previous
             .iter()
@@ -450,6 +548,41 @@ mod tests {
         assert_eq!(a.mentions[0].stay, Some(0.5));
         let b = analyse(&v, "Between 1 and 2 seconds, touch the green cylinder.");
         assert_eq!(b.mentions[0].window, Some(Interval::new(1.0, 2.0)));
+    }
+
+    #[test]
+    fn point_and_bounded_windows_in_the_generators_words() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        let a = analyse(
+            &v,
+            "Okay, so go to the blue cube right at the 2.9 s mark, and the green cylinder \
+             sometime after 0.05 s but before 1.5 s.",
+        );
+        assert_eq!(a.mentions[0].window, Some(Interval::new(2.9, 2.9)));
+        assert_eq!(a.mentions[1].window, Some(Interval::new(0.05, 1.5)));
+    }
+
+    #[test]
+    fn either_both_and_or_nests_the_alternatives() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        let a = analyse(
+            &v,
+            "touch either both the blue cube and the green cylinder and stay there for 1 s \
+             or the small orange cube",
+        );
+        let expected = GoalTree::Any(vec![
+            GoalTree::All(vec![GoalTree::Goal(0), GoalTree::Goal(1)]),
+            GoalTree::Goal(2),
+        ]);
+        assert_eq!(a.tree, Some(expected));
+        assert_eq!(a.mentions[1].stay, Some(1.0));
+    }
+
+    #[test]
+    fn a_before_stated_after_the_goal_list_is_a_precedence() {
+        let (_, a) = city("go to the pharmacy. The post office has to come before the pharmacy.");
+        assert_eq!(a.precedences, vec![(1, 2)]);
+        assert!(a.before.is_empty());
     }
 
     #[test]

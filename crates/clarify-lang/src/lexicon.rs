@@ -16,8 +16,14 @@ pub enum Cue {
     Last,
     /// Goals may be reached in any order ("in any order", "both").
     AnyOrder,
-    /// One goal is enough ("or", "either", "one of").
+    /// One goal is enough ("or", "one of").
     Or,
+    /// Opens a list of alternatives ("either A or B").
+    Either,
+    /// Closes a list of alternatives ("A or B, whichever is easier").
+    Whichever,
+    /// Binds the next two goals into one alternative ("either both A and B or C").
+    Both,
     /// A plain conjunction or list separator.
     And,
     /// Negation of the next goal ("don't", "never", "without").
@@ -49,6 +55,9 @@ pub const PHRASES: &[(&str, Cue)] = &[
     ("later", Cue::Then),
     ("subsequently", Cue::Then),
     ("once done", Cue::Then),
+    ("when you get a chance", Cue::Verb),
+    ("when you have a chance", Cue::Verb),
+    ("whenever you can", Cue::Verb),
     ("when done", Cue::Then),
     ("before", Cue::Before),
     ("prior to", Cue::Before),
@@ -80,17 +89,19 @@ pub const PHRASES: &[(&str, Cue)] = &[
     ("any order", Cue::AnyOrder),
     ("order does not matter", Cue::AnyOrder),
     ("order doesn matter", Cue::AnyOrder),
-    ("both", Cue::AnyOrder),
+    ("both", Cue::Both),
     ("all of", Cue::AnyOrder),
     ("as well as", Cue::And),
     ("and also", Cue::And),
     ("and", Cue::And),
     ("plus", Cue::And),
     ("also", Cue::And),
-    ("either", Cue::Or),
+    ("either", Cue::Either),
     ("or", Cue::Or),
     ("one of", Cue::Or),
-    ("whichever", Cue::Or),
+    ("whichever is easier", Cue::Whichever),
+    ("whichever is closer", Cue::Whichever),
+    ("whichever", Cue::Whichever),
     ("not", Cue::Not),
     ("never", Cue::Not),
     ("without", Cue::Not),
@@ -98,6 +109,7 @@ pub const PHRASES: &[(&str, Cue)] = &[
     ("nor", Cue::Not),
     ("neither", Cue::Not),
     ("stay away from", Cue::Avoid),
+    ("anywhere near", Cue::Avoid),
     ("keep away from", Cue::Avoid),
     ("stay clear of", Cue::Avoid),
     ("keep clear of", Cue::Avoid),
@@ -283,6 +295,7 @@ pub const VERBS: &[&str] = &[
     "hover",
     "keep",
     "dwell",
+    "hang",
     "remaining",
     "staying",
     "holding",
@@ -322,6 +335,48 @@ pub const VERBS: &[&str] = &[
     "up",
 ];
 
+/// Location phrases of referring expressions that contain verb or cue words ("closest to
+/// you", "at the far end of the table"), each with the descriptor words it means; the
+/// scanner keeps them inside the expression instead of ending it there.
+pub const DESCRIPTOR_PHRASES: &[(&str, &[&str])] = &[
+    ("closest to you", &["near"]),
+    ("nearest to you", &["near"]),
+    ("farthest from you", &["far"]),
+    ("at the far end of the table", &["far"]),
+    ("at the near end of the table", &["near"]),
+    ("hanging above the table", &["floating"]),
+    ("floating above the table", &["floating"]),
+    ("above the table", &["floating"]),
+    ("on the table", &["table"]),
+    ("at the front", &["near"]),
+    ("at the back", &["far"]),
+    (", near side", &["near"]),
+    (", far side", &["far"]),
+    ("near side", &["near"]),
+    ("far side", &["far"]),
+    ("in the middle", &["middle"]),
+];
+
+/// Finds the longest descriptor phrase starting at `i`: its descriptor words and its length.
+pub fn descriptor_at(tokens: &[String], i: usize) -> Option<(&'static [&'static str], usize)> {
+    let mut best: Option<(&'static [&'static str], usize)> = None;
+    for (phrase, words) in DESCRIPTOR_PHRASES {
+        let n = fits(tokens, i, phrase);
+        if n > 0 && best.is_none_or(|(_, m)| n > m) {
+            best = Some((words, n));
+        }
+    }
+    best
+}
+
+/// How many tokens `phrase` spans when it starts at `i` (0 when it does not).
+fn fits(tokens: &[String], i: usize, phrase: &str) -> usize {
+    let words = crate::text::tokens(phrase);
+    let rest = tokens.get(i..).unwrap_or_default();
+    let ok = words.len() <= rest.len() && words.iter().zip(rest).all(|(w, t)| w == t);
+    if ok { words.len() } else { 0 }
+}
+
 /// Verbs after which a duration is a stay ("stay there for 2 seconds").
 pub const STAY_VERBS: &[&str] = &[
     "stay",
@@ -338,6 +393,7 @@ pub const STAY_VERBS: &[&str] = &[
     "waiting",
     "pause",
     "rest",
+    "hang",
     "sit",
     "there",
 ];

@@ -22,6 +22,7 @@ pub enum TimeCue {
 const UPPER: &[(&str, bool)] = &[
     ("not after", false),
     ("no later than", false),
+    ("no more than", false),
     ("but before", false),
     ("and before", false),
     ("within the first", false),
@@ -47,6 +48,7 @@ const LOWER: &[(&str, bool)] = &[
     ("no earlier than", false),
     ("not earlier than", false),
     ("not before", false),
+    ("sometime after", true),
     ("at least", true),
     ("later than", false),
     ("after", true),
@@ -99,8 +101,18 @@ fn starts_with(t: &[String], i: usize, phrase: &str) -> Option<usize> {
     fits.then_some(words.len())
 }
 
-/// Reads a time phrase starting at token `i`: what it says and how many tokens it spans.
+/// Reads a time phrase starting at token `i`: what it says and how many tokens it spans
+/// (with a trailing "from now" or "mark", which say nothing more).
 pub fn time_at(t: &[String], i: usize, dt: f64) -> Option<(TimeCue, usize)> {
+    let (cue, n) = time_phrase(t, i, dt)?;
+    let tail = ["from now", "from the start", "mark"]
+        .iter()
+        .find_map(|p| starts_with(t, i + n, p))
+        .unwrap_or(0);
+    Some((cue, n + tail))
+}
+
+fn time_phrase(t: &[String], i: usize, dt: f64) -> Option<(TimeCue, usize)> {
     for lead in ["between", "from"] {
         if let Some(k) = starts_with(t, i, lead)
             && let Some(r) = range(t, i + k, dt, false)
@@ -142,6 +154,11 @@ pub fn time_at(t: &[String], i: usize, dt: f64) -> Option<(TimeCue, usize)> {
         }
     }
     for lead in [
+        "right at the",
+        "at the",
+        "at exactly",
+        "exactly at",
+        "exactly",
         "at around",
         "at about",
         "for about",
@@ -237,5 +254,28 @@ mod tests {
         assert_eq!(cue("for 4 steps"), Some(TimeCue::Stay(0.2)));
         assert_eq!(cue("at 2 s"), window(Some(2.0), Some(2.0)));
         assert_eq!(cue("within a second"), window(None, Some(1.0)));
+        assert_eq!(cue("at exactly 1.5 s"), window(Some(1.5), Some(1.5)));
+        assert_eq!(cue("exactly 0.5 s later"), window(Some(0.5), Some(0.5)));
+    }
+
+    #[test]
+    fn the_generators_time_phrases_read_whole() {
+        let whole = |s: &str| time_at(&tokens(s), 0, 0.05);
+        assert_eq!(
+            whole("right at the 2.9 s mark"),
+            Some((
+                TimeCue::Window {
+                    lo: Some(2.9),
+                    hi: Some(2.9)
+                },
+                6
+            ))
+        );
+        assert_eq!(
+            cue("no more than 2.8 seconds later"),
+            window(None, Some(2.8))
+        );
+        assert_eq!(cue("sometime after 0.3 s"), window(Some(0.3), None));
+        assert_eq!(whole("within 3 s from now").map(|(_, n)| n), Some(5));
     }
 }
