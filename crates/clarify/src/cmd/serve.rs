@@ -170,6 +170,34 @@ async fn get_episode(
     with_episode(&state, &id, |ep| Ok(Json(ep.view(&id))))
 }
 
+/// `GET /api/episodes/{id}/plan`: the current plan with its whole trajectory, so a script can
+/// check it against its own specification with the exact semantics.
+async fn get_plan(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Json<Value>, ApiError> {
+    with_episode(&state, &id, |ep| {
+        let plan = ep.current_plan().ok_or_else(|| {
+            ApiError(
+                StatusCode::CONFLICT,
+                "the current reading has no feasible plan yet".into(),
+            )
+        })?;
+        let trajectory = serde_json::to_value(&plan.0.trajectory).map_err(|_| {
+            ApiError(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                "the plan could not be written as JSON".into(),
+            )
+        })?;
+        Ok(Json(json!({
+            "spec": ep.best_reading().map(|(_, spec)| spec),
+            "planner": plan.0.planner,
+            "robustness": crate::output::num(plan.0.robustness),
+            "trajectory": trajectory,
+        })))
+    })
+}
+
 async fn answer(
     State(state): State<AppState>,
     Path(id): Path<String>,
@@ -252,6 +280,7 @@ fn router(state: AppState) -> Router {
         .route("/api/example", get(example))
         .route("/api/episodes", post(start))
         .route("/api/episodes/{id}", get(get_episode))
+        .route("/api/episodes/{id}/plan", get(get_plan))
         .route("/api/episodes/{id}/answer", post(answer))
         .route("/api/episodes/{id}/approve", post(approve))
         .route("/api/episodes/{id}/simulate", post(simulate_answer))
@@ -283,7 +312,9 @@ pub fn run(args: ServeArgs) -> CmdResult {
         let listener = tokio::net::TcpListener::bind(addr)
             .await
             .map_err(|e| bad_input(anyhow::anyhow!("cannot listen on {addr}: {e}")))?;
-        eprintln!("Clarify web UI on http://{addr}/  (Ctrl-C stops)");
+        // The bound address, so `--addr 127.0.0.1:0` (any free port) says which port it got.
+        let bound = listener.local_addr().unwrap_or(addr);
+        eprintln!("Clarify web UI on http://{bound}/  (Ctrl-C stops)");
         axum::serve(listener, router(state))
             .with_graceful_shutdown(async {
                 let _ = tokio::signal::ctrl_c().await;
