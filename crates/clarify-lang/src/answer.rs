@@ -38,6 +38,8 @@ pub struct Facts {
     pub no_stay: bool,
     /// A keep-clear cue ("stay away", "avoid it", "careful").
     pub avoid_cue: bool,
+    /// Referents a "skip …" / "leave out …" sentence names: not goals.
+    pub skipped: Vec<String>,
     /// The grounded analysis of the answer (mentions with roles, orderings).
     pub analysis: Analysis,
 }
@@ -142,6 +144,18 @@ pub fn parse(vocab: &Vocabulary, text: &str) -> Facts {
         ..Facts::default()
     };
     f.indifferent = INDIFFERENT.iter().any(|p| has_phrase(&t, p));
+    for sentence in text.split(['.', '!', ';']) {
+        let lower = sentence.trim().to_lowercase();
+        if lower.starts_with("skip ") || lower.starts_with("leave out ") {
+            for m in analyse(vocab, sentence).mentions {
+                if let Some(best) = m.matches.first()
+                    && !f.skipped.contains(&best.id)
+                {
+                    f.skipped.push(best.id.clone());
+                }
+            }
+        }
+    }
     f.neither = [
         "neither",
         "none of them",
@@ -300,7 +314,13 @@ pub fn interpret(vocab: &Vocabulary, contrast: &Contrast, facts: &Facts) -> Vec<
     if contrast.question.attribute == "open"
         || (contrast.question.attribute == "confirm" && facts.yes != Some(true))
     {
-        return open_constraints(facts);
+        let mut out = open_constraints(facts);
+        out.retain(|c| !matches!(c, Constraint::Goal { id, .. } if facts.skipped.contains(id)));
+        out.extend(facts.skipped.iter().map(|id| Constraint::Goal {
+            id: id.clone(),
+            wanted: false,
+        }));
+        return out;
     }
     if let Some(goal) = &contrast.goal {
         if contrast.question.attribute == "time_window"

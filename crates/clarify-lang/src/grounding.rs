@@ -138,10 +138,30 @@ fn apply_position(vocab: &Vocabulary, word: &str, matches: &mut [Match]) {
 
 /// A short phrase that names `id` and, where its name is shared with any of `others` (or with
 /// anything in the scene when `others` is empty), adds the attribute that tells them apart.
+/// Only a phrase this module's own grounding resolves to `id` is used, so whoever reads it
+/// back (the robot, or a user answering the robot) lands on the same object.
 pub fn describe(vocab: &Vocabulary, id: &str, others: &[String]) -> String {
     let Some(r) = vocab.get(id) else {
         return id.replace('_', " ");
     };
+    let phrases = descriptions(vocab, r, others);
+    let resolves = |phrase: &String| {
+        let matches: Vec<Match> = ground_expression(vocab, &crate::text::tokens(phrase))
+            .into_iter()
+            .filter(|m| others.is_empty() || m.id == id || others.contains(&m.id))
+            .collect();
+        matches.first().is_some_and(|m| m.id == id)
+            && matches.get(1).is_none_or(|n| n.score < matches[0].score - 1e-9)
+    };
+    match phrases.iter().find(|p| resolves(p)) {
+        Some(p) => p.clone(),
+        None => phrases.into_iter().next().unwrap_or_else(|| r.name.clone()),
+    }
+}
+
+/// The phrases that could name `r`, most natural first: its bare name when nothing shares it,
+/// else the name with one telling attribute, then a position, then its id.
+fn descriptions(vocab: &Vocabulary, r: &Referent, others: &[String]) -> Vec<String> {
     let same_name: Vec<&Referent> = vocab
         .referents
         .iter()
@@ -151,8 +171,9 @@ pub fn describe(vocab: &Vocabulary, id: &str, others: &[String]) -> String {
     let proper = r.name.chars().next().is_some_and(char::is_uppercase);
     let article = if proper { "" } else { "the " };
     if same_name.is_empty() {
-        return format!("{article}{}", r.name);
+        return vec![format!("{article}{}", r.name)];
     }
+    let mut out = Vec::new();
     for key in [
         "size",
         "color",
@@ -171,7 +192,7 @@ pub fn describe(vocab: &Vocabulary, id: &str, others: &[String]) -> String {
         if let Some(v) = r.attr(key)
             && same_name.iter().all(|o| o.attr(key) != Some(v))
         {
-            return match key {
+            out.push(match key {
                 "size" | "color" | "colour" | "material" | "depth" => {
                     format!("{article}{v} {}", r.name)
                 }
@@ -183,7 +204,7 @@ pub fn describe(vocab: &Vocabulary, id: &str, others: &[String]) -> String {
                 "owner" => format!("{v}'s {}", r.name),
                 "floor" => format!("{article}{} on floor {v}", r.name),
                 _ => format!("{article}{} on {v}", r.name),
-            };
+            });
         }
     }
     if let (Some(p), true) = (r.position, same_name.iter().all(|o| o.position.is_some())) {
@@ -192,13 +213,14 @@ pub fn describe(vocab: &Vocabulary, id: &str, others: &[String]) -> String {
             .filter_map(|o| o.position.map(|q| q[1]))
             .collect();
         if ys.iter().all(|&y| p[1] > y) {
-            return format!("{article}{} on the left", r.name);
+            out.push(format!("{article}{} on the left", r.name));
         }
         if ys.iter().all(|&y| p[1] < y) {
-            return format!("{article}{} on the right", r.name);
+            out.push(format!("{article}{} on the right", r.name));
         }
     }
-    format!("{article}{} ({})", r.name, r.id.replace('_', " "))
+    out.push(format!("{article}{} ({})", r.name, r.id.replace('_', " ")));
+    out
 }
 
 #[cfg(test)]

@@ -424,19 +424,7 @@ pub fn open_question(rng: &mut impl Rng) -> Contrast {
 /// A one-line description of a task: "reach the blue cube within 2 seconds, then …".
 pub fn summary(vocab: &Vocabulary, a: &Aspects) -> String {
     let goals: Vec<String> = a.goal_ids();
-    let mut parts: Vec<String> = goals
-        .iter()
-        .map(|g| {
-            let w = a.goals.get(g).and_then(|x| x.window);
-            let when = window_words(w, vocab.horizon);
-            let when = if when == "at any time" {
-                String::new()
-            } else {
-                format!(" {when}")
-            };
-            format!("go to {}{when}", describe(vocab, g, &[]))
-        })
-        .collect();
+    let mut parts: Vec<String> = goals.iter().map(|g| goal_clause(vocab, a, g)).collect();
     if parts.is_empty() {
         parts.push("stay put".into());
     }
@@ -452,6 +440,25 @@ pub fn summary(vocab: &Vocabulary, a: &Aspects) -> String {
     if !a.avoid.is_empty() {
         let avoid: Vec<String> = a.avoid.iter().map(|z| describe(vocab, z, &[])).collect();
         s.push_str(&format!(", keeping clear of {}", avoid.join(" and ")));
+    }
+    s
+}
+
+/// One goal of a [`summary`]: "go to the blue cube between 1 and 2 seconds and stay there for
+/// 0.5 seconds", with every aspect of the goal a user would check.
+pub fn goal_clause(vocab: &Vocabulary, a: &Aspects, goal: &str) -> String {
+    let info = a.goals.get(goal);
+    let when = window_words(info.and_then(|x| x.window), vocab.horizon);
+    let mut s = format!("go to {}", describe(vocab, goal, &[]));
+    if when != "at any time" {
+        s.push(' ');
+        s.push_str(&when);
+    }
+    if let Some(d) = info.and_then(|x| x.stay) {
+        s.push_str(&format!(" and stay there for {}", seconds(d)));
+    }
+    if a.repeat.contains(goal) {
+        s.push_str(" again and again");
     }
     s
 }

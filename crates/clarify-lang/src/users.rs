@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::aspects::Aspects;
 use crate::grounding::describe;
 use crate::instruction::analyse;
-use crate::question::window_words;
+use crate::question::{goal_clause, summary, window_words};
 use crate::text::seconds;
 use crate::vocab::Vocabulary;
 
@@ -91,7 +91,7 @@ impl<P> RuleUser<P> {
             "choice" => self.choice(noisy),
             "repeat" => self.repeat(&mentioned, noisy),
             "open" => self.volunteer(),
-            "confirm" => self.confirm(&mentioned),
+            "confirm" => self.confirm(&question.text),
             _ => self.pick(&["Yes.", "Yes, that's right.", "Sounds good."]),
         };
         self.decorate(core)
@@ -340,26 +340,51 @@ impl<P> RuleUser<P> {
         }
     }
 
-    /// A summary read back to the user: agreed to only when it names exactly the goals and
-    /// the things to avoid of φ*; otherwise corrected with one fact, as an open answer.
-    fn confirm(&mut self, mentioned: &[String]) -> String {
-        let goals = self.truth.goal_ids();
-        let named_all = goals.iter().all(|g| mentioned.contains(g))
-            && self.truth.avoid.iter().all(|z| mentioned.contains(z));
-        let nothing_else = mentioned
-            .iter()
-            .all(|m| goals.contains(m) || self.truth.avoid.contains(m));
-        if named_all && nothing_else {
+    /// A summary read back to the user: agreed to only when it is φ*'s own summary; otherwise
+    /// corrected with the first thing wrong in it (a goal missing, mistimed or extra, then an
+    /// avoidance, an order or the alternatives), as an open answer.
+    fn confirm(&mut self, text: &str) -> String {
+        if text.contains(&summary(&self.vocab, &self.truth)) {
             return self.pick(&["Yes.", "Yes, that's right.", "Sounds good."]);
         }
-        let fact = if let Some(g) = goals.iter().find(|g| !mentioned.contains(g)) {
-            format!("I want you to go to {}.", describe(&self.vocab, g, &[]))
-        } else if let Some(z) = self.truth.avoid.iter().find(|z| !mentioned.contains(z)) {
-            format!("Stay away from {}.", describe(&self.vocab, z, &[]))
-        } else {
-            self.volunteer()
-        };
+        let fact = self.correction(text).unwrap_or_else(|| self.volunteer());
         format!("Not quite. {fact}")
+    }
+
+    /// The first fact of φ* a read-back summary gets wrong, said the way an instruction would.
+    fn correction(&self, text: &str) -> Option<String> {
+        let d = |id: &str| describe(&self.vocab, id, &[]);
+        for g in self.truth.goal_ids() {
+            if !has_clause(text, &format!("go to {}", d(&g)), false) {
+                return Some(format!("I want you to go to {}.", d(&g)));
+            }
+            let clause = goal_clause(&self.vocab, &self.truth, &g);
+            if !has_clause(text, &clause, true) {
+                return Some(format!("{}.", capitalise(&clause)));
+            }
+        }
+        if let Some(extra) = self.vocab.referents.iter().find(|r| {
+            !self.truth.goals.contains_key(&r.id)
+                && has_clause(text, &format!("go to {}", d(&r.id)), false)
+        }) {
+            return Some(format!("Skip {}.", d(&extra.id)));
+        }
+        if let Some(z) = self.truth.avoid.iter().find(|z| !text.contains(&d(z))) {
+            return Some(format!("Stay away from {}.", d(z)));
+        }
+        for (x, y) in &self.truth.before {
+            if !text.contains(&format!("{} before {}", d(x), d(y))) {
+                return Some(format!("Go to {} before {}.", d(x), d(y)));
+            }
+        }
+        let alternatives = text.contains(" or go to ");
+        if self.truth.choice && !alternatives {
+            return Some("Just one of them is enough.".into());
+        }
+        if !self.truth.choice && alternatives {
+            return Some("I need all of them.".into());
+        }
+        None
     }
 
     /// One aspect of φ* for an open question, a different one each time (low initiative).
@@ -427,6 +452,23 @@ impl<P> RuleUser<P> {
             self.pick(&["Once is enough.", "Just one time.", "A single visit, once."])
         }
     }
+}
+
+/// Whether `text` holds `clause` as a whole clause of a summary, not the start of a longer
+/// description; `exact` also rules out a clause with more to it (a window, a stay).
+fn has_clause(text: &str, clause: &str, exact: bool) -> bool {
+    text.match_indices(clause).any(|(i, _)| {
+        let after = &text[i + clause.len()..];
+        let ends = after.is_empty()
+            || after.starts_with(',')
+            || after.starts_with('.')
+            || after.starts_with(" and go to ")
+            || after.starts_with(" or go to ");
+        let qualified = [" between ", " within ", " after ", " and stay ", " again"]
+            .iter()
+            .any(|p| after.starts_with(p));
+        ends || (!exact && qualified)
+    })
 }
 
 fn capitalise(s: &str) -> String {
