@@ -132,10 +132,22 @@ fn ask_in_tmux_edits_lines_and_ctrl_c_leaves_a_resumable_journal() {
     let tmux = Tmux::new();
     start_ask(&tmux, &journal);
 
-    tmux.wait_for("Approve this plan? [y/N]", 1);
-    tmux.type_text("no");
-    tmux.keys(&["Enter"]);
-    tmux.wait_for("You: ", 1);
+    // The first prompt is a plan to approve or a question; decline a plan to reach a question.
+    let deadline = Instant::now() + STEP_TIMEOUT;
+    loop {
+        let screen = tmux.screen();
+        if screen.contains("You: ") {
+            break;
+        }
+        if screen.contains("Approve this plan? [y/N]") {
+            tmux.type_text("no");
+            tmux.keys(&["Enter"]);
+            tmux.wait_for("You: ", 1);
+            break;
+        }
+        assert!(Instant::now() < deadline, "no first prompt:\n{screen}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
 
     // "the gren cube", then Left ×6 to put the missing 'e' in; Ctrl-A, a stray 'X' and
     // Backspace at the start of the line: the submitted line is "the green cube".

@@ -330,7 +330,9 @@ async fn click(client: &Client, id: &str) {
 }
 
 fn screenshot_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("web-ui-{name}.png"))
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    std::fs::create_dir_all(dir).expect("the target's tmp folder");
+    dir.join(format!("web-ui-{name}.png"))
 }
 
 /// The episode object without its SVG, for failure messages a person can read.
