@@ -68,22 +68,33 @@ pub fn feasible_task(
     seed: u64,
 ) -> Result<Task, BenchError> {
     let planner = AutoPlanner::default();
-    let options = clarify_plan::planner::PlanOptions {
-        time_limit: std::time::Duration::from_secs(5),
-        ..plan_options(seed)
-    };
-    let mut tries = 0;
-    let mut feasible = |scene: &clarify_scene::Scene, spec: &clarify_logic::Spec| {
-        if tries >= FEASIBILITY_TRIES || !reachable_in_time(scene, spec) {
-            return false;
+    let mut last = String::new();
+    // A seed whose scene admits no plannable task of the family (a cramped site, say) moves
+    // to a derived seed, deterministically, rather than leaving a hole in the table.
+    for k in 0..SEED_RETRIES {
+        let seed_k = seed.wrapping_add(k * 1_000_003);
+        let options = clarify_plan::planner::PlanOptions {
+            time_limit: std::time::Duration::from_secs(5),
+            ..plan_options(seed_k)
+        };
+        let mut tries = 0;
+        let mut feasible = |scene: &clarify_scene::Scene, spec: &clarify_logic::Spec| {
+            if tries >= FEASIBILITY_TRIES || !reachable_in_time(scene, spec) {
+                return false;
+            }
+            tries += 1;
+            planner.plan(scene, spec, &options).is_ok()
+        };
+        match generate(domain, family, seed_k, &mut feasible) {
+            Ok((t, _)) => return Ok(t),
+            Err(e) => last = e.to_string(),
         }
-        tries += 1;
-        planner.plan(scene, spec, &options).is_ok()
-    };
-    generate(domain, family, seed, &mut feasible)
-        .map(|(t, _)| t)
-        .map_err(|e| BenchError::Episode(e.to_string()))
+    }
+    Err(BenchError::Episode(last))
 }
+
+/// Derived seeds tried when a seed yields no plannable task.
+const SEED_RETRIES: u64 = 4;
 
 /// Generated tasks by (domain, family, seed), shared by the methods that run on them.
 type TaskCache = BTreeMap<(String, String, u64), Result<Task, String>>;

@@ -539,9 +539,11 @@ fn avoid_sets(
                 alternatives.push((vec![h.clone()], 0.35 / k));
             }
         } else if !explicit && vocab.logic != Logic::Ltl {
-            // commonsense safety the instruction may have left out
-            alternatives.push((vec![], 0.75));
-            alternatives.push((hazards.clone(), 0.25));
+            // Commonsense safety the instruction may have left out: keeping clear of every
+            // hazard is the reading a careful robot starts from, since a plan that does so
+            // also serves a user who did not mind them.
+            alternatives.push((hazards.clone(), 0.6));
+            alternatives.push((vec![], 0.4));
         }
     }
     if alternatives.is_empty() {

@@ -19,6 +19,9 @@ use crate::instruction::{Analysis, analyse};
 use crate::question::{Contrast, contrast};
 use crate::vocab::{Logic, Vocabulary};
 
+/// Keep-clear questions asked before the module prefers a read-back of the whole task.
+const MAX_AVOID_QUESTIONS: usize = 2;
+
 /// Settings of the offline module.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct OfflineConfig {
@@ -100,6 +103,18 @@ impl OfflineLanguage {
             .or(diffs.first())
             .cloned()
             .unwrap_or(Difference::Same);
+        // Object by object, keep-clear questions rarely find what sank a plan (a plan that
+        // keeps clear of more than needed still does the task): after two of them, reading the
+        // whole task back lets the user name what is actually wrong.
+        let avoid_asked = self
+            .asked
+            .iter()
+            .filter(|c| matches!(c.difference, Difference::Avoid { .. }))
+            .count();
+        let fresh = match fresh {
+            Difference::Avoid { .. } if avoid_asked >= MAX_AVOID_QUESTIONS => Difference::Same,
+            d => d,
+        };
         let seed = self.config.seed ^ (round as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let c = contrast(&self.vocab, &a, &b, fresh, &mut rng);
