@@ -3,7 +3,7 @@
 //! become candidate priors; and the reverse, a short description that tells one referent apart
 //! from the others it is contrasted with.
 
-use crate::text::{stem, word_similarity};
+use crate::text::{is_punct, stem, tokens, word_similarity};
 use crate::vocab::{Referent, STOP_WORDS, Vocabulary};
 
 /// Words that pick a referent by its position rather than by what it is.
@@ -37,10 +37,40 @@ pub struct Match {
     pub score: f64,
 }
 
-/// The content words of a phrase: stemmed, without stop words.
+/// Words of conversation that an answer wraps around a referring expression ("I think
+/// definitely the restrooms", "well, the blue one, please"): they describe nothing, and
+/// counting them would dilute the match score of the words that do.
+const FILLER_WORDS: &[&str] = &[
+    "i",
+    "think",
+    "guess",
+    "mean",
+    "meant",
+    "definitely",
+    "certainly",
+    "absolutely",
+    "probably",
+    "maybe",
+    "actually",
+    "really",
+    "just",
+    "please",
+    "hmm",
+    "well",
+    "oh",
+    "ok",
+    "okay",
+    "yes",
+    "yeah",
+    "yep",
+    "sure",
+];
+
+/// The content words of a phrase: stemmed, without stop words or conversational fillers.
 pub fn content_words(words: &[String]) -> Vec<String> {
     words
         .iter()
+        .filter(|w| !FILLER_WORDS.contains(&w.as_str()))
         .map(|w| stem(w))
         .filter(|w| !STOP_WORDS.contains(&w.as_str()) && !w.is_empty())
         .collect()
@@ -50,16 +80,24 @@ pub fn content_words(words: &[String]) -> Vec<String> {
 /// names nothing in the scene.
 pub fn ground_expression(vocab: &Vocabulary, words: &[String]) -> Vec<Match> {
     let content = content_words(words);
-    // a position word is geometry unless the scene names it as an attribute (Panda `side`)
+    // a position word the scene also names as an attribute (Panda `side`) is both: it scores
+    // as a descriptor, and geometry still tells apart the referents it fits equally well (two
+    // balls both on the right), so "the orange ball on the right" picks the one further right
     let described = |w: &str| {
         vocab
             .referents
             .iter()
             .any(|r| r.descriptors.iter().any(|d| d == w))
     };
-    let (position, descriptive): (Vec<String>, Vec<String>) = content
-        .into_iter()
-        .partition(|w| POSITION_WORDS.contains(&w.as_str()) && !described(w));
+    let position: Vec<&String> = content
+        .iter()
+        .filter(|w| POSITION_WORDS.contains(&w.as_str()))
+        .collect();
+    let descriptive: Vec<String> = content
+        .iter()
+        .filter(|w| !POSITION_WORDS.contains(&w.as_str()) || described(w))
+        .cloned()
+        .collect();
     if descriptive.is_empty() {
         return Vec::new();
     }
@@ -78,9 +116,87 @@ pub fn ground_expression(vocab: &Vocabulary, words: &[String]) -> Vec<Match> {
     };
     scored.retain(|m| m.score >= best - SCORE_MARGIN);
     if let Some(word) = position.first() {
-        apply_position(vocab, word, &mut scored);
+        apply_position(vocab, word, described(word), &mut scored);
     }
+    prefer_spelled_id(vocab, words, &mut scored);
+    prefer_exact_name(vocab, words, &mut scored);
     scored
+}
+
+/// Whether two match scores are the same for ranking purposes.
+fn tied(a: f64, b: f64) -> bool {
+    (a - b).abs() < 1e-9
+}
+
+/// Demotes every match but `keep` (a position word or a spelled id picked it), and re-sorts.
+fn demote_all_but(keep: usize, matches: &mut [Match]) {
+    for (i, m) in matches.iter_mut().enumerate() {
+        if i != keep {
+            m.score *= 0.6;
+        }
+    }
+    matches.sort_by(|a, b| b.score.total_cmp(&a.score));
+}
+
+/// A phrase that spells a referent's numbered id ("the grey box (grey box 2)", the fallback
+/// [`describe`] gives when no attribute or side tells same-named objects apart) means that
+/// referent, though the number is no descriptor of it.
+fn prefer_spelled_id(vocab: &Vocabulary, words: &[String], matches: &mut [Match]) {
+    if matches.len() < 2 {
+        return;
+    }
+    let said: Vec<&String> = words.iter().filter(|w| !is_punct(w)).collect();
+    let spelled = |id: &str| {
+        let parts: Vec<&str> = id.split('_').collect();
+        parts.len() >= 2
+            && parts
+                .last()
+                .is_some_and(|p| p.chars().all(|c| c.is_ascii_digit()))
+            && said
+                .windows(parts.len())
+                .any(|w| w.iter().zip(&parts).all(|(a, b)| a.as_str() == *b))
+    };
+    let hits: Vec<usize> = (0..matches.len())
+        .filter(|&i| vocab.get(&matches[i].id).is_some() && spelled(&matches[i].id))
+        .collect();
+    if let [only] = hits.as_slice() {
+        let best = matches[0].score;
+        matches[*only].score = matches[*only].score.max(best);
+        demote_all_but(*only, matches);
+    }
+}
+
+/// Among equally good matches, the referent whose whole name is the expression, in order,
+/// is the one meant ("Washington St @ Kneeland St" is not "Kneeland St & Washington St"; "the
+/// door to the lobby" is not the lobby, whose use "entrance hall" also says door).
+fn prefer_exact_name(vocab: &Vocabulary, words: &[String], matches: &mut [Match]) {
+    // the words that can tell names apart: no marks, stop words ("it's", "the") or fillers
+    let telling = |w: &String| {
+        !is_punct(w) && !STOP_WORDS.contains(&w.as_str()) && !FILLER_WORDS.contains(&w.as_str())
+    };
+    let said: Vec<&String> = words.iter().filter(|w| telling(w)).collect();
+    let exact = |m: &Match| {
+        vocab.get(&m.id).is_some_and(|r| {
+            let name: Vec<String> = tokens(&r.name).into_iter().filter(telling).collect();
+            name.len() == said.len() && name.iter().zip(&said).all(|(n, w)| n == *w)
+        })
+    };
+    let best = matches.first().map_or(0.0, |m| m.score);
+    let top: Vec<bool> = matches.iter().map(|m| tied(m.score, best)).collect();
+    let exact_top: Vec<bool> = matches
+        .iter()
+        .zip(&top)
+        .map(|(m, t)| *t && exact(m))
+        .collect();
+    if top.iter().filter(|t| **t).count() < 2 || exact_top.iter().filter(|e| **e).count() != 1 {
+        return;
+    }
+    for (m, e) in matches.iter_mut().zip(&exact_top) {
+        if !e {
+            m.score *= 0.9;
+        }
+    }
+    matches.sort_by(|a, b| b.score.total_cmp(&a.score));
 }
 
 /// Fraction of the expression's words a referent explains, with a small bonus when the whole
@@ -105,8 +221,10 @@ fn score(r: &Referent, words: &[String]) -> f64 {
 }
 
 /// Re-ranks matches by a position word: the referent that best fits it gets the top score,
-/// the others keep a reduced one (a position word is seldom said when only one fits).
-fn apply_position(vocab: &Vocabulary, word: &str, matches: &mut [Match]) {
+/// the others keep a reduced one (a position word is seldom said when only one fits). When
+/// the word is also an attribute (`among_best`), it has already scored; geometry then only
+/// breaks the tie among the referents that scored best.
+fn apply_position(vocab: &Vocabulary, word: &str, among_best: bool, matches: &mut [Match]) {
     if matches.len() < 2 {
         return;
     }
@@ -120,19 +238,23 @@ fn apply_position(vocab: &Vocabulary, word: &str, matches: &mut [Match]) {
             _ => p[0],
         })
     };
-    let best = matches
+    let top = matches[0].score;
+    let contenders = if among_best {
+        matches.iter().take_while(|m| tied(m.score, top)).count()
+    } else {
+        matches.len()
+    };
+    if contenders < 2 {
+        return;
+    }
+    let best = matches[..contenders]
         .iter()
         .enumerate()
         .filter_map(|(i, m)| key(m).map(|k| (i, k)))
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(i, _)| i);
     if let Some(b) = best {
-        for (i, m) in matches.iter_mut().enumerate() {
-            if i != b {
-                m.score *= 0.6;
-            }
-        }
-        matches.sort_by(|a, b| b.score.total_cmp(&a.score));
+        demote_all_but(b, matches);
     }
 }
 
@@ -146,12 +268,14 @@ pub fn describe(vocab: &Vocabulary, id: &str, others: &[String]) -> String {
     };
     let phrases = descriptions(vocab, r, others);
     let resolves = |phrase: &String| {
-        let matches: Vec<Match> = ground_expression(vocab, &crate::text::tokens(phrase))
+        let matches: Vec<Match> = ground_expression(vocab, &tokens(phrase))
             .into_iter()
             .filter(|m| others.is_empty() || m.id == id || others.contains(&m.id))
             .collect();
         matches.first().is_some_and(|m| m.id == id)
-            && matches.get(1).is_none_or(|n| n.score < matches[0].score - 1e-9)
+            && matches
+                .get(1)
+                .is_none_or(|n| n.score < matches[0].score - 1e-9)
     };
     match phrases.iter().find(|p| resolves(p)) {
         Some(p) => p.clone(),
@@ -255,6 +379,41 @@ mod tests {
         let v = Vocabulary::from_scene(&fixtures::panda());
         assert_eq!(ids(&v, "the orange cube on the left")[0], "orange_cube_1");
         assert_eq!(ids(&v, "the right orange cube")[0], "orange_cube_2");
+    }
+
+    /// The fixture with a `side` attribute that both orange cubes share, so "left" and
+    /// "right" are descriptors of the scene and still must not tie the two cubes.
+    fn panda_with_sides() -> Vocabulary {
+        let mut scene = fixtures::panda();
+        for o in &mut scene.objects {
+            let side = if o.id == "blue_cube" { "left" } else { "right" };
+            o.attributes.insert("side".into(), side.into());
+        }
+        Vocabulary::from_scene(&scene)
+    }
+
+    #[test]
+    fn geometry_breaks_the_tie_a_shared_side_attribute_leaves() {
+        let v = panda_with_sides();
+        let m = ground_expression(&v, &tokens("the orange cube on the right"));
+        assert_eq!(m[0].id, "orange_cube_2");
+        assert!(m[1].score < m[0].score);
+        assert_eq!(ids(&v, "the orange cube on the left")[0], "orange_cube_1");
+    }
+
+    #[test]
+    fn a_spelled_numbered_id_names_that_referent() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        assert_eq!(ids(&v, "the red ball (red ball 2)")[0], "red_ball_2");
+        assert_eq!(ids(&v, "the red ball (red ball 1)")[0], "red_ball_1");
+    }
+
+    #[test]
+    fn conversational_fillers_do_not_dilute_the_match() {
+        let v = Vocabulary::from_scene(&fixtures::panda());
+        let m = ground_expression(&v, &tokens("i think definitely the blue cube"));
+        assert_eq!(m[0].id, "blue_cube");
+        assert!(m[0].score > 0.9);
     }
 
     #[test]

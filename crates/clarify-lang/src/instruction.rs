@@ -103,12 +103,16 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
     let mut s = Scan::default();
     let mut i = 0;
     let names = name_sequences(vocab);
+    // where the last name that held a cue word or a mark ended: its "." ("Sew Ying Chong
+    // Co.") ends no sentence
+    let mut name_end = None;
     while i < t.len() {
         // a name that contains cue words ("first aid point", "Bank of America") is one phrase
         if let Some(n) = names.iter().find(|n| t[i..].starts_with(n)).map(Vec::len) {
             s.buffer
                 .extend(t[i..i + n].iter().filter(|w| !is_punct(w)).cloned());
             i += n;
+            name_end = Some(i);
             continue;
         }
         // a location phrase continues the expression even where it holds a verb ("closest to
@@ -143,8 +147,8 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
         if let Some((cue, n)) = phrase_at(&t, i) {
             let before = a.mentions.len();
             flush(vocab, &mut a, &mut s);
-            let at_clause_start =
-                i == 0 || is_punct(&t[i - 1]) || s.sentence_start == a.mentions.len();
+            let after_mark = i > 0 && is_punct(&t[i - 1]) && name_end != Some(i);
+            let at_clause_start = i == 0 || after_mark || s.sentence_start == a.mentions.len();
             let bare_answer = cue == Cue::Not && t.get(i + n).is_none_or(|x| is_punct(x));
             if cue == Cue::First && a.mentions.len() > before {
                 // "X first, then Y": X was the first; what follows comes after it
@@ -163,7 +167,7 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
             continue;
         }
         let w = t[i].as_str();
-        if VERBS.contains(&w) {
+        if VERBS.contains(&w) && !adjective_use(vocab, &s.buffer, w) {
             flush(vocab, &mut a, &mut s);
             if STAY_VERBS.contains(&w) {
                 s.stay_verb = true;
@@ -187,6 +191,21 @@ pub fn analyse(vocab: &Vocabulary, instruction: &str) -> Analysis {
     flush(vocab, &mut a, &mut s);
     a.tree = list::parse(&s.symbols);
     a
+}
+
+/// Whether a verb or preposition word is an adjective here: right after an article, and a
+/// word the scene describes referents by ("the near green cylinder", Panda `depth`), so it
+/// continues the expression rather than ending it.
+fn adjective_use(vocab: &Vocabulary, buffer: &[String], w: &str) -> bool {
+    let after_article = buffer
+        .last()
+        .is_some_and(|b| matches!(b.as_str(), "the" | "a" | "an" | "this" | "that"));
+    let stemmed = crate::text::stem(w);
+    after_article
+        && vocab
+            .referents
+            .iter()
+            .any(|r| r.descriptors.contains(&stemmed))
 }
 
 fn drop_trailing_and(s: &mut Scan) {
@@ -341,8 +360,7 @@ fn flush(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan) {
         return;
     }
     let words = std::mem::take(&mut s.buffer);
-    let mut matches = ground_expression(vocab, &words);
-    prefer_exact_name(vocab, &words, &mut matches);
+    let matches = ground_expression(vocab, &words);
     if matches.is_empty() {
         let content: Vec<&String> = words.iter().filter(|w| w.len() > 2).collect();
         if !content.is_empty() {
@@ -378,43 +396,6 @@ fn flush(vocab: &Vocabulary, a: &mut Analysis, s: &mut Scan) {
         return;
     }
     relate(a, s, idx);
-}
-
-/// Among equally good matches, the referent whose whole name is the expression, in order,
-/// is the one meant ("Washington St @ Kneeland St" is not "Kneeland St & Washington St").
-fn prefer_exact_name(vocab: &Vocabulary, words: &[String], matches: &mut [Match]) {
-    let said: Vec<&String> = words
-        .iter()
-        .filter(|w| !matches!(w.as_str(), "the" | "a" | "an"))
-        .collect();
-    let exact = |m: &Match| {
-        vocab.get(&m.id).is_some_and(|r| {
-            let name: Vec<String> = tokens(&r.name)
-                .into_iter()
-                .filter(|w| !is_punct(w) && !matches!(w.as_str(), "the" | "a" | "an"))
-                .collect();
-            name.len() == said.len() && name.iter().zip(&said).all(|(n, w)| n == *w)
-        })
-    };
-    let best = matches.first().map_or(0.0, |m| m.score);
-    let tied: Vec<bool> = matches
-        .iter()
-        .map(|m| (m.score - best).abs() < 1e-9)
-        .collect();
-    let exact_tied: Vec<bool> = matches
-        .iter()
-        .zip(&tied)
-        .map(|(m, t)| *t && exact(m))
-        .collect();
-    if tied.iter().filter(|t| **t).count() < 2 || exact_tied.iter().filter(|e| **e).count() != 1 {
-        return;
-    }
-    for (m, e) in matches.iter_mut().zip(&exact_tied) {
-        if !e {
-            m.score *= 0.9;
-        }
-    }
-    matches.sort_by(|a, b| b.score.total_cmp(&a.score));
 }
 
 /// Records the ordering cues that the new goal mention `idx` completes.
@@ -583,6 +564,23 @@ mod tests {
         let (_, a) = city("go to the pharmacy. The post office has to come before the pharmacy.");
         assert_eq!(a.precedences, vec![(1, 2)]);
         assert!(a.before.is_empty());
+    }
+
+    #[test]
+    fn a_depth_word_after_an_article_describes_rather_than_relates() {
+        let mut scene = fixtures::panda();
+        for o in &mut scene.objects {
+            let depth = if o.id == "orange_cube_2" {
+                "near"
+            } else {
+                "far"
+            };
+            o.attributes.insert("depth".into(), depth.into());
+        }
+        let v = Vocabulary::from_scene(&scene);
+        let a = analyse(&v, "go to the near orange cube");
+        assert_eq!(a.mentions.len(), 1);
+        assert_eq!(a.mentions[0].matches[0].id, "orange_cube_2");
     }
 
     #[test]
