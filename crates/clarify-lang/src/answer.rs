@@ -5,7 +5,8 @@
 use clarify_logic::stl::Interval;
 
 use crate::constraints::Constraint;
-use crate::instruction::{Analysis, Role, analyse};
+use crate::grounding::SCORE_MARGIN;
+use crate::instruction::{Analysis, GoalTree, Role, analyse};
 use crate::question::Contrast;
 use crate::text::{is_punct, tokens};
 use crate::timing::{TimeCue, time_at};
@@ -140,22 +141,11 @@ fn has_phrase(t: &[String], phrase: &str) -> bool {
 pub fn parse(vocab: &Vocabulary, text: &str) -> Facts {
     let t = tokens(text);
     let mut f = Facts {
-        analysis: analyse(vocab, text),
+        analysis: answer_analysis(vocab, text),
         ..Facts::default()
     };
     f.indifferent = INDIFFERENT.iter().any(|p| has_phrase(&t, p));
-    for sentence in text.split(['.', '!', ';']) {
-        let lower = sentence.trim().to_lowercase();
-        if lower.starts_with("skip ") || lower.starts_with("leave out ") {
-            for m in analyse(vocab, sentence).mentions {
-                if let Some(best) = m.matches.first()
-                    && !f.skipped.contains(&best.id)
-                {
-                    f.skipped.push(best.id.clone());
-                }
-            }
-        }
-    }
+    f.skipped = take_skipped(&mut f.analysis, &t);
     f.neither = [
         "neither",
         "none of them",
@@ -249,9 +239,11 @@ pub fn parse(vocab: &Vocabulary, text: &str) -> Facts {
     ]
     .iter()
     .any(|p| has_phrase(&t, p.replace("don ", "not ").as_str()) || has_phrase(&t, p));
+    // "the first" inside a name ("the first aid point") picks no option
+    let unnamed = without_names(vocab, &t);
     f.ordinal = ORDINALS
         .iter()
-        .find(|(p, _)| has_phrase(&t, p))
+        .find(|(p, _)| has_phrase(&unnamed, p))
         .map(|(_, k)| *k);
     f.yes = first_polarity(&t);
     let mut i = 0;
@@ -276,6 +268,138 @@ pub fn parse(vocab: &Vocabulary, text: &str) -> Facts {
         f.window = bare_number(&t, vocab.dt);
     }
     f
+}
+
+/// The tokens with every multi-word referent name said in them blanked out, so a cue word
+/// inside a name is not read as a cue.
+fn without_names(vocab: &Vocabulary, t: &[String]) -> Vec<String> {
+    let mut out = t.to_vec();
+    for r in &vocab.referents {
+        let name = tokens(&r.name);
+        if name.len() < 2 {
+            continue;
+        }
+        let mut i = 0;
+        while i + name.len() <= out.len() {
+            if out[i..i + name.len()] == name[..] {
+                for w in &mut out[i..i + name.len()] {
+                    w.clear();
+                }
+                i += name.len();
+            } else {
+                i += 1;
+            }
+        }
+    }
+    out
+}
+
+/// The analysis of an answer, each mention keeping only the referents still within
+/// [`SCORE_MARGIN`] of its best: where a position word or a spelled id picked one of several
+/// same-named objects, the others are no longer what the user means, and reading the answer
+/// against a question's options must not fall back to them.
+/// A mention that says the whole name of its strictly best match ("Canal Street", not the
+/// shop on Canal Street) keeps only that one.
+fn answer_analysis(vocab: &Vocabulary, text: &str) -> Analysis {
+    let mut a = analyse(vocab, text);
+    for m in &mut a.mentions {
+        let Some(best) = m.matches.first().map(|x| x.score) else {
+            continue;
+        };
+        m.matches.retain(|x| x.score >= best - SCORE_MARGIN - 1e-9);
+        let strict = m.matches.get(1).is_none_or(|x| x.score < best - 1e-9);
+        if strict && says_whole_name(vocab, &m.words, &m.matches[0].id) {
+            m.matches.truncate(1);
+        }
+    }
+    a
+}
+
+/// Whether `words` hold the whole name of `id`, in order.
+fn says_whole_name(vocab: &Vocabulary, words: &[String], id: &str) -> bool {
+    let Some(r) = vocab.get(id) else {
+        return false;
+    };
+    let name: Vec<String> = tokens(&r.name)
+        .into_iter()
+        .filter(|w| !is_punct(w))
+        .collect();
+    !name.is_empty() && words.windows(name.len()).any(|w| w == name.as_slice())
+}
+
+/// The referents a "skip …" / "leave … out" sentence names, taken out of the analysis: the
+/// analyser reads "skip" as keeping clear, but an answer that skips a referent only says it is
+/// no goal.
+fn take_skipped(a: &mut Analysis, t: &[String]) -> Vec<String> {
+    let skips = |words: &[String]| {
+        words.iter().any(|w| w == "skip")
+            || (words.iter().any(|w| w == "leave") && words.iter().any(|w| w == "out"))
+    };
+    // sentences numbered as the analyser numbers them: every mark but a comma ends one
+    let skipping: Vec<usize> = t
+        .split(|w| is_punct(w) && w != ",")
+        .enumerate()
+        .filter(|(_, words)| skips(words))
+        .map(|(i, _)| i)
+        .collect();
+    let gone: Vec<usize> = (0..a.mentions.len())
+        .filter(|&i| {
+            let m = &a.mentions[i];
+            m.role == Role::Avoid && skipping.contains(&m.sentence)
+        })
+        .collect();
+    let mut skipped: Vec<String> = Vec::new();
+    for &i in &gone {
+        if let Some(best) = a.mentions[i].matches.first()
+            && !skipped.contains(&best.id)
+        {
+            skipped.push(best.id.clone());
+        }
+    }
+    drop_mentions(a, &gone);
+    skipped
+}
+
+/// Removes mentions from an analysis, renumbering the orderings and the goal tree that index
+/// the ones kept.
+fn drop_mentions(a: &mut Analysis, gone: &[usize]) {
+    if gone.is_empty() {
+        return;
+    }
+    let renumber = |i: usize| -> Option<usize> {
+        (!gone.contains(&i)).then(|| i - gone.iter().filter(|&&g| g < i).count())
+    };
+    let pairs = |v: &[(usize, usize)]| -> Vec<(usize, usize)> {
+        v.iter()
+            .filter_map(|&(x, y)| Some((renumber(x)?, renumber(y)?)))
+            .collect()
+    };
+    a.before = pairs(&a.before);
+    a.precedences = pairs(&a.precedences);
+    a.tree = a.tree.take().and_then(|t| renumber_tree(t, &renumber));
+    let mut i = 0;
+    a.mentions.retain(|_| {
+        i += 1;
+        !gone.contains(&(i - 1))
+    });
+}
+
+fn renumber_tree(t: GoalTree, renumber: &dyn Fn(usize) -> Option<usize>) -> Option<GoalTree> {
+    match t {
+        GoalTree::Goal(m) => renumber(m).map(GoalTree::Goal),
+        GoalTree::All(parts) => Some(GoalTree::All(
+            parts
+                .into_iter()
+                .filter_map(|p| renumber_tree(p, renumber))
+                .collect(),
+        )),
+        GoalTree::Any(parts) => Some(GoalTree::Any(
+            parts
+                .into_iter()
+                .filter_map(|p| renumber_tree(p, renumber))
+                .collect(),
+        )),
+    }
 }
 
 /// The first yes/no word, reading "not" only where it starts a clause ("not that one") so a
