@@ -119,13 +119,15 @@ impl Interactive {
         };
         let prompt = state.next_prompt().map_err(bal)?;
         let vocab = Vocabulary::from_scene(&scene);
-        Ok(Interactive {
+        let mut episode = Interactive {
             scene,
             vocab,
             state,
             prompt,
             approved: None,
-        })
+        };
+        episode.close_if_done()?;
+        Ok(episode)
     }
 
     /// What the episode waits for.
@@ -160,6 +162,15 @@ impl Interactive {
             ));
         }
         self.prompt = self.state.give_answer(text).map_err(bal)?;
+        self.close_if_done()
+    }
+
+    /// Journals the end of a finished episode (once no final verdict is pending), so the
+    /// journal of a finished dialogue says so.
+    fn close_if_done(&mut self) -> Result<(), BenchError> {
+        if matches!(self.prompt, Prompt::Finished { .. }) && !self.state.needs_final_approval() {
+            self.state.close_journal().map_err(bal)?;
+        }
         Ok(())
     }
 
@@ -174,11 +185,12 @@ impl Interactive {
                 }
                 self.approved = Some(approve);
                 self.prompt = self.state.approve(approve).map_err(bal)?;
-                Ok(())
+                self.close_if_done()
             }
             Prompt::Finished { .. } if self.state.needs_final_approval() => {
                 self.approved = Some(approve);
-                self.state.record_final_approval(approve).map_err(bal)
+                self.state.record_final_approval(approve).map_err(bal)?;
+                self.close_if_done()
             }
             _ => Err(BenchError::Episode(
                 "no plan is waiting for approval; answer the question first".into(),

@@ -131,6 +131,8 @@ pub struct EpisodeState<L, C, P: SpecPlanner> {
     final_approval: Option<bool>,
     last_best: Option<SpecRecord>,
     last_round: Option<RoundRecord>,
+    /// Whether the end record has been written.
+    closed: bool,
 }
 
 fn ms(t: Instant) -> f64 {
@@ -263,6 +265,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             final_approval: None,
             last_best: None,
             last_round: None,
+            closed: false,
         };
         let mut t = StageTimings::default();
         state.candidate_points = state.encode(&candidates, &mut t)?;
@@ -646,8 +649,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             // them (a confirmation), which an answer can still correct.
             choose_challenger(&predictions, noise, self.config.lambda, |i| {
                 let e = &pool.entries[i];
-                e.formula != best_formula && !language.same_task(best_spec, &e.spec)
-                    || ruled_out(e)
+                e.formula != best_formula && !language.same_task(best_spec, &e.spec) || ruled_out(e)
             })
         })
         .or_else(|| {
@@ -925,24 +927,28 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         }
     }
 
-    /// Closes the journal and returns the result.
-    pub fn into_result(mut self) -> Result<EpisodeResult<P::Plan>, BalError> {
+    /// Writes the journal's end record once the episode is finished (a front end that keeps
+    /// the state around calls it; [`EpisodeState::into_result`] does it too). Writing it twice
+    /// is a no-op.
+    pub fn close_journal(&mut self) -> Result<(), BalError> {
         if self.phase != Phase::Finished {
             return Err(BalError::WrongPhase {
-                operation: "take the result",
+                operation: "close the journal",
                 phase: self.phase.describe(),
             });
+        }
+        if self.closed {
+            return Ok(());
         }
         let best = self.last_best.clone().ok_or(BalError::NoCandidates {
             instruction: self.instruction.clone(),
         })?;
         let reason = self.reason.unwrap_or(StopReason::BudgetExhausted);
-        let plan_summary = self.current_plan().map(PlanSummary::summary);
         let end = Record::End(EndRecord {
             reason,
-            spec: best.clone(),
+            spec: best,
             rounds: self.round,
-            plan: plan_summary,
+            plan: self.current_plan().map(PlanSummary::summary),
             approved: if reason == StopReason::Approved {
                 Some(true)
             } else {
@@ -951,6 +957,23 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             timings: self.timings,
         });
         self.journal_write(&end)?;
+        self.closed = true;
+        Ok(())
+    }
+
+    /// Closes the journal and returns the result.
+    pub fn into_result(mut self) -> Result<EpisodeResult<P::Plan>, BalError> {
+        self.close_journal().map_err(|e| match e {
+            BalError::WrongPhase { phase, .. } => BalError::WrongPhase {
+                operation: "take the result",
+                phase,
+            },
+            other => other,
+        })?;
+        let best = self.last_best.clone().ok_or(BalError::NoCandidates {
+            instruction: self.instruction.clone(),
+        })?;
+        let reason = self.reason.unwrap_or(StopReason::BudgetExhausted);
         let (plan, plan_error) = match self.plan.take() {
             Some((formula, Ok(plan))) if formula == best.formula => (Some(plan), None),
             Some((formula, Err(e))) if formula == best.formula => (None, Some(e)),
