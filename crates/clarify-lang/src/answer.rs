@@ -601,7 +601,13 @@ fn from_mentions(contrast: &Contrast, facts: &Facts) -> Option<Vec<Constraint>> 
     let attribute = contrast.question.attribute.as_str();
     if attribute == "order" {
         if let Some(&(e, _)) = a.before.first() {
-            let first = &a.mentions[e].matches.first()?.id;
+            // Among tied readings of the earlier mention, the one the question offered.
+            let matches = &a.mentions.get(e)?.matches;
+            let first = &matches
+                .iter()
+                .find(|x| option_ids.contains(&x.id.as_str()))
+                .or(matches.first())?
+                .id;
             return contrast
                 .options
                 .iter()

@@ -407,11 +407,11 @@ impl<P> RuleUser<P> {
             }
         }
         for (x, y) in &self.truth.before {
-            let pair = [x.clone(), y.clone()];
+            // Scene-wide descriptions: an open answer has no question narrowing the objects.
             facts.push(format!(
                 "Go to {} before {}.",
-                describe(&self.vocab, x, &pair),
-                describe(&self.vocab, y, &pair)
+                describe(&self.vocab, x, &[]),
+                describe(&self.vocab, y, &[])
             ));
         }
         if self.truth.choice {

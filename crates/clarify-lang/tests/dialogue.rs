@@ -2,19 +2,31 @@
 //! answers from φ*, and the baselines converge to φ* within the budget on most tasks.
 
 use clarify_bal::BoxError;
-use clarify_lang::aspects::same_task;
+use clarify_lang::aspects::Aspects;
+use clarify_lang::vocab::Vocabulary;
 use clarify_lang::baselines::{BaselineConfig, PlanRequest, StopRule, run_lmp};
 use clarify_lang::users::{RuleUser, UserConfig};
 use clarify_logic::Spec;
 use clarify_scene::Domain;
 use clarify_scene::task::{always_feasible, generate};
 
-/// A stand-in planner: the "plan" is the specification itself, approved iff it is φ*.
+/// A stand-in planner: the "plan" is the specification itself, approved iff it does φ*'s task.
 fn spec_plan(req: &PlanRequest) -> Result<Spec, BoxError> {
     match req {
         PlanRequest::Spec { spec } => Ok(spec.clone()),
         PlanRequest::Waypoints { .. } => Err("this test plans specifications only".into()),
     }
+}
+
+/// Whether a specification does φ*'s task: the same goals with the same times, order,
+/// alternatives and repetition, keeping clear of at least what φ* keeps clear of (a plan that
+/// avoids more still does the task).
+fn serves(spec: &Aspects, truth: &Aspects) -> bool {
+    spec.goals == truth.goals
+        && spec.before == truth.before
+        && spec.choice == truth.choice
+        && spec.repeat == truth.repeat
+        && spec.avoid.is_superset(&truth.avoid)
 }
 
 fn success_rate(domain: Domain, n: u64) -> f64 {
@@ -25,9 +37,11 @@ fn success_rate(domain: Domain, n: u64) -> f64 {
             continue;
         };
         total += 1;
-        let truth = task.spec.clone();
-        let judge =
-            Box::new(move |p: &Spec| -> Result<bool, BoxError> { Ok(same_task(p, &truth)) });
+        let vocab = Vocabulary::from_scene(&task.scene);
+        let truth = Aspects::of(&task.spec, &vocab);
+        let judge = Box::new(move |p: &Spec| -> Result<bool, BoxError> {
+            Ok(serves(&Aspects::of(p, &vocab), &truth))
+        });
         let mut user = RuleUser::new(
             &task.scene,
             &task.spec,
