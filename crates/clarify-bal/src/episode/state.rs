@@ -77,6 +77,8 @@ struct Query {
     point: Vec<f64>,
     question: Question,
     record: QueryRecord,
+    /// A read-back of φ_best (the challenger is φ_best itself), not a contrast.
+    verification: bool,
 }
 
 /// What an answer changes, before it is committed.
@@ -85,6 +87,8 @@ struct AnswerOutcome {
     turn: Turn,
     next: Vec<Candidate>,
     points: Vec<Vec<f64>>,
+    /// The φ_best a read-back confirmed, if this answer was a confirmation.
+    verified: Option<Spec>,
 }
 
 /// The round in progress.
@@ -133,7 +137,14 @@ pub struct EpisodeState<L, C, P: SpecPlanner> {
     last_round: Option<RoundRecord>,
     /// Whether the end record has been written.
     closed: bool,
+    /// The next question reads φ_best back (an auto-stop is pending its confirmation).
+    verify_next: bool,
+    /// The φ_best the last read-back confirmed.
+    verified: Option<Spec>,
 }
+
+/// Utility of φ_best after a read-back at or above which the answer counts as a confirmation.
+const CONFIRMED_UTILITY: f64 = 0.75;
 
 fn ms(t: Instant) -> f64 {
     t.elapsed().as_secs_f64() * 1e3
@@ -266,6 +277,8 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             last_best: None,
             last_round: None,
             closed: false,
+            verify_next: false,
+            verified: None,
         };
         let mut t = StageTimings::default();
         state.candidate_points = state.encode(&candidates, &mut t)?;
@@ -518,10 +531,21 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         // A round recomputed after an error must not count its entropy twice.
         self.plateau.truncate(self.round);
         let plateau = self.plateau.observe(entropy);
+        let best_spec = &self.candidates[best_index].spec;
+        let confirmed = self
+            .verified
+            .as_ref()
+            .is_some_and(|v| v == best_spec || self.language.same_task(v, best_spec));
         let pending_stop = if self.round >= self.config.budget {
             Some(StopReason::BudgetExhausted)
-        } else if self.config.stop == StopMode::Auto && plateau {
+        } else if self.config.stop == StopMode::Auto && confirmed {
+            // The read-back that a plateau triggered was confirmed, and φ_best is still it.
             Some(StopReason::EntropyPlateau)
+        } else if self.config.stop == StopMode::Auto && plateau {
+            // A plateau says the questions stopped teaching; before acting on φ_best the
+            // loop reads it back once, and stops only on a confirmation of that reading.
+            self.verify_next = true;
+            None
         } else {
             None
         };
@@ -640,7 +664,16 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         let ruled_out = |e: &PoolEntry| {
             matches!(e.origin, Origin::Candidate(_)) && language.ground(&e.spec).is_none()
         };
-        let choice = choose_challenger(&predictions, noise, self.config.lambda, |i| {
+        let verification = std::mem::take(&mut self.verify_next);
+        let read_back = verification
+            .then(|| {
+                choose_challenger(&predictions, noise, self.config.lambda, |i| {
+                    pool.entries[i].formula != best_formula
+                })
+            })
+            .flatten();
+        let choice = read_back.or_else(|| {
+            choose_challenger(&predictions, noise, self.config.lambda, |i| {
             let e = &pool.entries[i];
             e.formula == best_formula || language.same_task(best_spec, &e.spec) || ruled_out(e)
         })
@@ -656,6 +689,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             choose_challenger(&predictions, noise, self.config.lambda, |i| {
                 pool.entries[i].formula != best_formula
             })
+        })
         });
         work.timings.gp_ms += ms(t);
         let Some(choice) = choice else {
@@ -675,6 +709,9 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             spec: entry.spec.clone(),
             point: entry.point.clone(),
             question,
+            // Whatever led to it (a plateau, or nothing else left to ask), a read-back that
+            // the user confirms is the loop's evidence that it has the task.
+            verification: entry.formula == work.best.formula,
             record: QueryRecord {
                 challenger: spec_record(&entry.spec),
                 origin: entry.origin,
@@ -783,11 +820,15 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             });
         }
         let points = self.encode(&next, &mut work.timings)?;
+        // With cumulative scores a confirmation leaves φ_best consistent with everything said.
+        let verified =
+            (query.verification && u_best >= CONFIRMED_UTILITY).then(|| work.best.spec.clone());
         Ok(AnswerOutcome {
             added,
             turn,
             next,
             points,
+            verified,
         })
     }
 
@@ -828,6 +869,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         self.dialogue.push(outcome.turn);
         self.timings.add(&work.timings);
         self.candidates = outcome.next;
+        self.verified = outcome.verified;
         self.candidate_points = outcome.points;
         self.last_best = Some(work.best);
         self.round += 1;
