@@ -36,8 +36,10 @@ pub struct PoolConfig {
 impl Default for PoolConfig {
     fn default() -> Self {
         PoolConfig {
-            prior_samples: 256,
-            local_samples: 256,
+            // 384 decodes keep a round's codec work near 25 ms on two cores; beyond that
+            // the answers already rule out almost every extra sample.
+            prior_samples: 192,
+            local_samples: 192,
             local_radius: 0.5,
         }
     }

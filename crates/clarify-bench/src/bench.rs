@@ -3,6 +3,7 @@
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
 
 use clarify_logic::templates::Family;
 use clarify_plan::planner::{AutoPlanner, Planner};
@@ -74,7 +75,7 @@ pub fn feasible_task(
     for k in 0..SEED_RETRIES {
         let seed_k = seed.wrapping_add(k * 1_000_003);
         let options = clarify_plan::planner::PlanOptions {
-            time_limit: std::time::Duration::from_secs(5),
+            time_limit: std::time::Duration::from_secs(FEASIBILITY_SECONDS),
             ..plan_options(seed_k)
         };
         let mut tries = 0;
@@ -93,11 +94,15 @@ pub fn feasible_task(
     Err(BenchError::Episode(last))
 }
 
+/// The feasibility filter's planner time limit: generous, so load on the machine rarely
+/// decides which task a seed gives.
+const FEASIBILITY_SECONDS: u64 = 15;
+
 /// Derived seeds tried when a seed yields no plannable task.
 const SEED_RETRIES: u64 = 4;
 
 /// Generated tasks by (domain, family, seed), shared by the methods that run on them.
-type TaskCache = BTreeMap<(String, String, u64), Result<Task, String>>;
+type TaskCache = BTreeMap<(String, String, u64), Arc<OnceLock<Result<Task, String>>>>;
 
 /// Runs the benchmark and, with an output folder, writes the report there.
 pub fn run_bench(
@@ -122,21 +127,21 @@ pub fn run_bench(
     let cache: std::sync::Mutex<TaskCache> = std::sync::Mutex::new(BTreeMap::new());
     let task_for = |t: &crate::runner::EpisodeTask| -> Result<Task, String> {
         let key = (t.domain.clone(), t.family.clone(), t.seed);
-        if let Some(hit) = cache.lock().ok().and_then(|c| c.get(&key).cloned()) {
-            return hit;
-        }
-        let made = (|| {
+        // One generation per key even when two workers ask at once: the planner filter has a
+        // time limit, so two racing generations could disagree under load.
+        let cell = match cache.lock() {
+            Ok(mut c) => c.entry(key).or_default().clone(),
+            Err(_) => return Err("the task cache was poisoned".into()),
+        };
+        cell.get_or_init(|| {
             let domain = parse_domain(&t.domain).map_err(|e| e.to_string())?;
             let family: Family = t
                 .family
                 .parse()
                 .map_err(|e: clarify_logic::templates::TemplateError| e.to_string())?;
             feasible_task(domain, Some(family), t.seed).map_err(|e| e.to_string())
-        })();
-        if let Ok(mut c) = cache.lock() {
-            c.insert(key, made.clone());
-        }
-        made
+        })
+        .clone()
     };
     let records = run_all(
         &tasks,
