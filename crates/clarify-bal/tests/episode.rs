@@ -194,12 +194,13 @@ fn auto_stop_ends_on_an_entropy_plateau_or_the_budget() {
     .unwrap();
     assert_eq!(r.entropy.len(), r.rounds + 1);
     if r.reason == StopReason::EntropyPlateau {
-        let h = &r.entropy;
-        let n = h.len();
-        assert!(n >= 3);
+        // The plateau triggered a read-back of φ_best, and the user's confirmation ended it.
+        assert!(r.rounds >= 1);
+        let last = r.dialogue.last().expect("a read-back was asked");
         assert!(
-            h[n - 1] >= h[n - 2] - 1e-3 && h[n - 2] >= h[n - 3] - 1e-3,
-            "{h:?}"
+            last.question.text.matches(r.formula.as_str()).count() == 2,
+            "the last question reads φ_best back: {}",
+            last.question.text
         );
     } else {
         assert!(matches!(
