@@ -3,9 +3,9 @@
 
 use clarify_bal::BoxError;
 use clarify_lang::aspects::Aspects;
-use clarify_lang::vocab::Vocabulary;
 use clarify_lang::baselines::{BaselineConfig, PlanRequest, StopRule, run_lmp};
 use clarify_lang::users::{RuleUser, UserConfig};
+use clarify_lang::vocab::Vocabulary;
 use clarify_logic::Spec;
 use clarify_scene::Domain;
 use clarify_scene::task::{always_feasible, generate};

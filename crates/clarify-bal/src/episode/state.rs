@@ -674,22 +674,23 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             .flatten();
         let choice = read_back.or_else(|| {
             choose_challenger(&predictions, noise, self.config.lambda, |i| {
-            let e = &pool.entries[i];
-            e.formula == best_formula || language.same_task(best_spec, &e.spec) || ruled_out(e)
-        })
-        .or_else(|| {
-            // Nothing the user could tell apart from φ_best is left: read φ_best back to
-            // them (a confirmation), which an answer can still correct.
-            choose_challenger(&predictions, noise, self.config.lambda, |i| {
                 let e = &pool.entries[i];
-                e.formula != best_formula && !language.same_task(best_spec, &e.spec) || ruled_out(e)
+                e.formula == best_formula || language.same_task(best_spec, &e.spec) || ruled_out(e)
             })
-        })
-        .or_else(|| {
-            choose_challenger(&predictions, noise, self.config.lambda, |i| {
-                pool.entries[i].formula != best_formula
+            .or_else(|| {
+                // Nothing the user could tell apart from φ_best is left: read φ_best back to
+                // them (a confirmation), which an answer can still correct.
+                choose_challenger(&predictions, noise, self.config.lambda, |i| {
+                    let e = &pool.entries[i];
+                    e.formula != best_formula && !language.same_task(best_spec, &e.spec)
+                        || ruled_out(e)
+                })
             })
-        })
+            .or_else(|| {
+                choose_challenger(&predictions, noise, self.config.lambda, |i| {
+                    pool.entries[i].formula != best_formula
+                })
+            })
         });
         work.timings.gp_ms += ms(t);
         let Some(choice) = choice else {
