@@ -15,7 +15,7 @@ use crate::aspects::{Aspects, Difference, canonical, differences};
 use crate::candidates::{CandidateConfig, build};
 use crate::constraints::{Constraint, consistent, learn, utility};
 use crate::error::LangError;
-use crate::instruction::{Analysis, analyse};
+use crate::instruction::{Analysis, Role, analyse};
 use crate::question::{Contrast, contrast};
 use crate::vocab::{Logic, Vocabulary};
 
@@ -122,6 +122,27 @@ impl OfflineLanguage {
         c
     }
 
+    /// Every referent a goal mention of the instruction may mean, and every goal an answer
+    /// named; empty when the instruction names no goal at all.
+    fn spoken_goals(&self) -> std::collections::BTreeSet<&str> {
+        let mut out: std::collections::BTreeSet<&str> = self
+            .analysis
+            .mentions
+            .iter()
+            .filter(|m| m.role == Role::Goal)
+            .flat_map(|m| m.matches.iter().map(|x| x.id.as_str()))
+            .collect();
+        if out.is_empty() {
+            return out;
+        }
+        for c in &self.learned {
+            if let Constraint::Goal { id, wanted: true } = c {
+                out.insert(id.as_str());
+            }
+        }
+        out
+    }
+
     fn ensure_analysis(&mut self, instruction: &str) {
         if instruction != self.instruction {
             self.instruction = instruction.to_string();
@@ -216,10 +237,14 @@ impl LanguageModule for OfflineLanguage {
     }
 
     fn ground(&self, spec: &Spec) -> Option<Spec> {
-        // A decoded formula that contradicts an answer already given is not a reading worth
-        // asking about again.
-        ground_spec(&self.vocab, spec)
-            .filter(|g| consistent(&self.learned, &Aspects::of(g, &self.vocab)))
+        // A decoded formula that contradicts an answer already given, or that sends the robot
+        // to a place neither the instruction nor an answer spoke of, is not a reading of
+        // what this user said: asking about it would spend a question on nothing.
+        let grounded = ground_spec(&self.vocab, spec)?;
+        let a = Aspects::of(&grounded, &self.vocab);
+        let spoken = self.spoken_goals();
+        let plausible = spoken.is_empty() || a.goals.keys().all(|g| spoken.contains(g.as_str()));
+        (plausible && consistent(&self.learned, &a)).then_some(grounded)
     }
 
     fn same_task(&self, a: &Spec, b: &Spec) -> bool {

@@ -186,11 +186,20 @@ impl<P> RuleUser<P> {
                         self.vocab.get(m).map(|r| &r.name) == self.vocab.get(g).map(|r| &r.name)
                     })
                 };
-                let target = goals
-                    .iter()
-                    .find(|g| same_name(g) && !mentioned.contains(g))
-                    .or_else(|| goals.iter().find(|g| !mentioned.contains(g)))
-                    .cloned();
+                // The goal the user meant by the phrase these options were read from.
+                let meant = analyse(&self.vocab, &self.instruction)
+                    .mentions
+                    .into_iter()
+                    .filter(|m| m.matches.iter().any(|x| mentioned.contains(&x.id)))
+                    .flat_map(|m| m.matches.into_iter().map(|x| x.id))
+                    .find(|id| goals.contains(id) && !mentioned.contains(id));
+                let target = meant.or_else(|| {
+                    goals
+                        .iter()
+                        .find(|g| same_name(g) && !mentioned.contains(g))
+                        .or_else(|| goals.iter().find(|g| !mentioned.contains(g)))
+                        .cloned()
+                });
                 match target {
                     Some(g) => {
                         let d = describe(&self.vocab, &g, &[]);
