@@ -244,7 +244,28 @@ impl LanguageModule for OfflineLanguage {
         let a = Aspects::of(&grounded, &self.vocab);
         let spoken = self.spoken_goals();
         let plausible = spoken.is_empty() || a.goals.keys().all(|g| spoken.contains(g.as_str()));
-        (plausible && consistent(&self.learned, &a)).then_some(grounded)
+        // Nor one that drops a goal the instruction named: every goal mention must still be
+        // served by one of the referents it may mean (and has not been ruled out).
+        let ruled_out = |id: &str| {
+            self.learned
+                .iter()
+                .any(|c| matches!(c, Constraint::Goal { id: g, wanted: false } if g == id))
+        };
+        let keeps_goals = self
+            .analysis
+            .mentions
+            .iter()
+            .filter(|m| m.role == Role::Goal)
+            .all(|m| {
+                let open: Vec<&str> = m
+                    .matches
+                    .iter()
+                    .map(|x| x.id.as_str())
+                    .filter(|id| !ruled_out(id))
+                    .collect();
+                open.is_empty() || open.iter().any(|id| a.goals.contains_key(*id))
+            });
+        (plausible && keeps_goals && consistent(&self.learned, &a)).then_some(grounded)
     }
 
     fn same_task(&self, a: &Spec, b: &Spec) -> bool {
