@@ -232,6 +232,18 @@ fn goal_slots(
             slot.push((w.to_string(), 1.0, None));
         }
     }
+    // A goal the user insisted on that no reading offered is most likely what a vague mention
+    // meant (its referent lay beyond the options considered), not a goal never spoken of.
+    for slot in slots
+        .iter_mut()
+        .filter(|s| s.len() > 1 && !s.iter().any(|o| wanted.contains(&o.0.as_str())))
+    {
+        if let Some(w) = extra.first().copied() {
+            extra.remove(0);
+            let mention = slot.first().and_then(|o| o.2);
+            *slot = vec![(w.to_string(), 1.0, mention)];
+        }
+    }
     for w in extra {
         slots.push(vec![(w.to_string(), 1.0, None)]);
     }

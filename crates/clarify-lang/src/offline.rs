@@ -19,16 +19,28 @@ use crate::instruction::{Analysis, Role, analyse};
 use crate::question::{Contrast, contrast};
 use crate::vocab::{Logic, Vocabulary};
 
-/// Keep-clear questions asked before the module prefers a read-back of the whole task.
-const MAX_AVOID_QUESTIONS: usize = 2;
-
 /// Settings of the offline module.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OfflineConfig {
     /// Seed for the choice of question phrasings.
     pub seed: u64,
     /// Candidate construction limits.
     pub candidates: CandidateConfig,
+    /// Keep-clear questions asked before the module reads the whole task back instead: a plan
+    /// that keeps clear of more than needed still does the task, so object-by-object
+    /// keep-clear questions rarely find what sank a plan, while a read-back lets the user name
+    /// it (a missing goal, a time, an order, or indeed something to stay away from).
+    pub keep_clear_questions: usize,
+}
+
+impl Default for OfflineConfig {
+    fn default() -> Self {
+        OfflineConfig {
+            seed: 0,
+            candidates: CandidateConfig::default(),
+            keep_clear_questions: 0,
+        }
+    }
 }
 
 /// The offline language module, bound to one scene.
@@ -103,16 +115,16 @@ impl OfflineLanguage {
             .or(diffs.first())
             .cloned()
             .unwrap_or(Difference::Same);
-        // Object by object, keep-clear questions rarely find what sank a plan (a plan that
-        // keeps clear of more than needed still does the task): after two of them, reading the
-        // whole task back lets the user name what is actually wrong.
+        // See `OfflineConfig::keep_clear_questions`.
         let avoid_asked = self
             .asked
             .iter()
             .filter(|c| matches!(c.difference, Difference::Avoid { .. }))
             .count();
         let fresh = match fresh {
-            Difference::Avoid { .. } if avoid_asked >= MAX_AVOID_QUESTIONS => Difference::Same,
+            Difference::Avoid { .. } if avoid_asked >= self.config.keep_clear_questions => {
+                Difference::Same
+            }
             d => d,
         };
         let seed = self.config.seed ^ (round as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
@@ -251,6 +263,23 @@ impl LanguageModule for OfflineLanguage {
                 .iter()
                 .any(|c| matches!(c, Constraint::Goal { id: g, wanted: false } if g == id))
         };
+        // A goal an answer insisted on that no mention offered may be what a vague one meant.
+        let offered: std::collections::BTreeSet<&str> = self
+            .analysis
+            .mentions
+            .iter()
+            .flat_map(|m| m.matches.iter().map(|x| x.id.as_str()))
+            .collect();
+        let insisted: Vec<&str> = self
+            .learned
+            .iter()
+            .filter_map(|c| match c {
+                Constraint::Goal { id, wanted: true } if !offered.contains(id.as_str()) => {
+                    Some(id.as_str())
+                }
+                _ => None,
+            })
+            .collect();
         let keeps_goals = self
             .analysis
             .mentions
@@ -263,7 +292,9 @@ impl LanguageModule for OfflineLanguage {
                     .map(|x| x.id.as_str())
                     .filter(|id| !ruled_out(id))
                     .collect();
-                open.is_empty() || open.iter().any(|id| a.goals.contains_key(*id))
+                open.is_empty()
+                    || open.iter().any(|id| a.goals.contains_key(*id))
+                    || insisted.iter().any(|id| a.goals.contains_key(*id))
             });
         (plausible && keeps_goals && consistent(&self.learned, &a)).then_some(grounded)
     }

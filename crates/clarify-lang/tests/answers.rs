@@ -148,7 +148,12 @@ fn contrasts(scene: &Scene, v: &Vocabulary) -> BTreeMap<&'static str, (Contrast,
             ),
         ),
     ];
-    let mut lang = OfflineLanguage::new(scene, OfflineConfig::default());
+    // Every kind of question, keep-clear ones included.
+    let config = OfflineConfig {
+        keep_clear_questions: usize::MAX,
+        ..OfflineConfig::default()
+    };
+    let mut lang = OfflineLanguage::new(scene, config);
     pairs
         .into_iter()
         .enumerate()
