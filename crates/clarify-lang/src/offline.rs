@@ -20,7 +20,7 @@ use crate::question::{Contrast, contrast};
 use crate::vocab::{Logic, Vocabulary};
 
 /// Settings of the offline module.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct OfflineConfig {
     /// Seed for the choice of question phrasings.
     pub seed: u64,
@@ -29,18 +29,9 @@ pub struct OfflineConfig {
     /// Keep-clear questions asked before the module reads the whole task back instead: a plan
     /// that keeps clear of more than needed still does the task, so object-by-object
     /// keep-clear questions rarely find what sank a plan, while a read-back lets the user name
-    /// it (a missing goal, a time, an order, or indeed something to stay away from).
+    /// it (a missing goal, a time, an order, or indeed something to stay away from). The
+    /// default is none.
     pub keep_clear_questions: usize,
-}
-
-impl Default for OfflineConfig {
-    fn default() -> Self {
-        OfflineConfig {
-            seed: 0,
-            candidates: CandidateConfig::default(),
-            keep_clear_questions: 0,
-        }
-    }
 }
 
 /// The offline language module, bound to one scene.

@@ -209,13 +209,17 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
     /// Continues the episode recorded in `previous` (see [`super::resume_episode`]): C_0 comes
     /// from the journal, and the recorded rounds are replayed as the loop reaches them.
     pub fn resume(
-        language: L,
+        mut language: L,
         codec: C,
         planner: P,
         previous: JournalContents,
         journal: Option<Journal>,
     ) -> Result<Self, BalError> {
         let header = previous.header;
+        // C_0 comes from the journal, but the module must hear the instruction as it did the
+        // first time (its grounding of decoded formulas reads the instruction), or the
+        // replayed rounds would ask other questions. A failure here only loses that priming.
+        let _ = language.propose(&header.instruction);
         let candidates = header
             .candidates
             .iter()
