@@ -659,8 +659,6 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         let predictions = work.gp.predict(&points)?;
         let noise = work.gp.observation_noise(self.config.answer_noise_var);
         let best_formula = work.best.formula.clone();
-        // A challenger the user could not tell from φ_best wastes the question; only when
-        // every pool point is such a twin does the loop fall back to asking about one.
         let language = &self.language;
         let best_spec = &work.best.spec;
         // Samples were grounded when drawn; a candidate kept from an earlier round may since
@@ -668,32 +666,22 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         let ruled_out = |e: &PoolEntry| {
             matches!(e.origin, Origin::Candidate(_)) && language.ground(&e.spec).is_none()
         };
-        let verification = std::mem::take(&mut self.verify_next);
-        let read_back = verification
-            .then(|| {
-                choose_challenger(&predictions, noise, self.config.lambda, |i| {
-                    pool.entries[i].formula != best_formula
-                })
-            })
-            .flatten();
-        let choice = read_back.or_else(|| {
+        let twin =
+            |e: &PoolEntry| e.formula == best_formula || language.same_task(best_spec, &e.spec);
+        // Who may be the challenger, tier by tier: a reading the user can tell from φ_best;
+        // else a twin of it; else φ_best itself, read back (a confirmation an answer can still
+        // correct). A pending auto-stop asks for the read-back first.
+        let contrast = |e: &PoolEntry| !twin(e) && !ruled_out(e);
+        let twin_only = |e: &PoolEntry| twin(e) && !ruled_out(e);
+        let read_back = |e: &PoolEntry| e.formula == best_formula;
+        let tiers: [&dyn Fn(&PoolEntry) -> bool; 3] = if std::mem::take(&mut self.verify_next) {
+            [&read_back, &contrast, &twin_only]
+        } else {
+            [&contrast, &twin_only, &read_back]
+        };
+        let choice = tiers.iter().find_map(|allowed| {
             choose_challenger(&predictions, noise, self.config.lambda, |i| {
-                let e = &pool.entries[i];
-                e.formula == best_formula || language.same_task(best_spec, &e.spec) || ruled_out(e)
-            })
-            .or_else(|| {
-                // Nothing the user could tell apart from φ_best is left: read φ_best back to
-                // them (a confirmation), which an answer can still correct.
-                choose_challenger(&predictions, noise, self.config.lambda, |i| {
-                    let e = &pool.entries[i];
-                    e.formula != best_formula && !language.same_task(best_spec, &e.spec)
-                        || ruled_out(e)
-                })
-            })
-            .or_else(|| {
-                choose_challenger(&predictions, noise, self.config.lambda, |i| {
-                    pool.entries[i].formula != best_formula
-                })
+                !allowed(&pool.entries[i])
             })
         });
         work.timings.gp_ms += ms(t);
