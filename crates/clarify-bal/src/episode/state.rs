@@ -77,8 +77,6 @@ struct Query {
     point: Vec<f64>,
     question: Question,
     record: QueryRecord,
-    /// A read-back of φ_best (the challenger is φ_best itself), not a contrast.
-    verification: bool,
 }
 
 /// What an answer changes, before it is committed.
@@ -702,9 +700,6 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             spec: entry.spec.clone(),
             point: entry.point.clone(),
             question,
-            // Whatever led to it (a plateau, or nothing else left to ask), a read-back that
-            // the user confirms is the loop's evidence that it has the task.
-            verification: entry.formula == work.best.formula,
             record: QueryRecord {
                 challenger: spec_record(&entry.spec),
                 origin: entry.origin,
@@ -813,9 +808,11 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             });
         }
         let points = self.encode(&next, &mut work.timings)?;
-        // With cumulative scores a confirmation leaves φ_best consistent with everything said.
-        let verified =
-            (query.verification && u_best >= CONFIRMED_UTILITY).then(|| work.best.spec.clone());
+        // A read-back (the challenger is φ_best itself), whatever led to it, that the user
+        // confirms is the loop's evidence that it has the task; with cumulative scores a
+        // confirmation leaves φ_best consistent with everything said.
+        let read_back = query.record.challenger.formula == work.best.formula;
+        let verified = (read_back && u_best >= CONFIRMED_UTILITY).then(|| work.best.spec.clone());
         Ok(AnswerOutcome {
             added,
             turn,
