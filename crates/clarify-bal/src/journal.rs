@@ -137,6 +137,10 @@ pub struct RoundRecord {
     pub plan: Option<serde_json::Value>,
     /// The planner's error, when planning failed.
     pub plan_error: Option<String>,
+    /// Readings that led this round (by posterior mean) but that the planner could not
+    /// realise, so φ_best fell back past them; best first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unplannable: Vec<SpecRecord>,
     /// The user's verdict on the plan, when asked.
     pub approved: Option<bool>,
     /// The query, when one was asked.

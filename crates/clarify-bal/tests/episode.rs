@@ -450,8 +450,17 @@ fn no_candidates_is_an_error_that_names_the_instruction() {
 }
 
 #[test]
-fn a_plan_that_fails_skips_approval_and_the_loop_goes_on() {
-    let (universe, initial, truth) = world();
+fn an_unplannable_reading_is_passed_over_for_the_next_best_and_journaled() {
+    let (universe, mut initial, truth) = world();
+    // The prior's favourite is a near miss the robot cannot realise (say, its second goal is
+    // behind a zone it must keep clear of).
+    initial.insert(
+        0,
+        Candidate {
+            spec: Spec::Ltl(f(Ltl::and(p(2), f(p(5))))),
+            prior: 0.9,
+        },
+    );
     let first_best = canonical_formula(&initial[0].spec);
     let codec = FakeCodec::new(universe.clone());
     let mut user = FakeUser::new(universe, &truth);
@@ -471,16 +480,52 @@ fn a_plan_that_fails_skips_approval_and_the_loop_goes_on() {
     )
     .unwrap();
     let journal = parse_journal(&buf.text(), "test").unwrap();
-    let failed: Vec<_> = journal
-        .rounds
-        .iter()
-        .filter(|r| r.best.formula == first_best)
-        .collect();
-    assert!(!failed.is_empty());
-    for round in failed {
-        assert!(round.plan_error.is_some() && round.approved.is_none());
-    }
-    assert!(r.rounds >= 1);
+    // The prior's favourite cannot be planned: round 0 falls back past it, says so, and still
+    // shows the user a plan.
+    let first = &journal.rounds[0];
+    assert_eq!(first.unplannable.len(), 1, "{first:#?}");
+    assert_eq!(first.unplannable[0].formula, first_best);
+    assert_ne!(first.best.formula, first_best);
+    assert!(first.plan.is_some() && first.plan_error.is_none());
+    assert!(first.approved.is_some());
+    // It is never φ_best again, and later rounds do not plan it again.
+    assert!(
+        journal
+            .rounds
+            .iter()
+            .all(|round| round.best.formula != first_best)
+    );
+    assert!(
+        journal.rounds[1..]
+            .iter()
+            .all(|round| round.unplannable.is_empty())
+    );
+    assert_eq!(r.reason, StopReason::Approved);
+    assert_eq!(r.formula, truth);
+}
+
+#[test]
+fn when_nothing_can_be_planned_the_episode_still_ends_with_the_planners_error() {
+    let (universe, initial, truth) = world();
+    let codec = FakeCodec::new(universe.clone());
+    let mut user = FakeUser::new(universe, &truth);
+    // The user's own task is unplannable: the loop may fall back but never approves.
+    let mut planner = FakePlanner {
+        fails_on: Some(truth.clone()),
+        ..FakePlanner::default()
+    };
+    let r = run_episode(
+        &mut FakeLanguage::new(initial, vec![]),
+        &mut user,
+        &codec,
+        &mut planner,
+        "go",
+        &config(StopMode::Approval),
+        None,
+    )
+    .unwrap();
+    assert_ne!(r.reason, StopReason::Approved);
+    assert!(r.rounds <= 10);
 }
 
 #[test]

@@ -350,8 +350,8 @@ impl<P> RuleUser<P> {
     }
 
     /// A summary read back to the user: agreed to only when it is φ*'s own summary; otherwise
-    /// corrected with the first thing wrong in it (a goal missing, mistimed or extra, then an
-    /// avoidance, an order or the alternatives), as an open answer.
+    /// corrected with the first thing wrong in it (a goal missing, mistimed or extra, then the
+    /// alternatives, an avoidance or an order), as an open answer.
     fn confirm(&mut self, text: &str) -> String {
         if text.contains(&summary(&self.vocab, &self.truth)) {
             return self.pick(&["Yes.", "Yes, that's right.", "Sounds good."]);
@@ -378,6 +378,15 @@ impl<P> RuleUser<P> {
         }) {
             return Some(format!("Skip {}.", d(&extra.id)));
         }
+        // Whether one goal will do changes what the robot must reach at all, so it comes before
+        // the details of how to get there.
+        let alternatives = text.contains(" or go to ");
+        if self.truth.choice && !alternatives {
+            return Some("Just one of them is enough.".into());
+        }
+        if !self.truth.choice && alternatives {
+            return Some("I need all of them.".into());
+        }
         if let Some(z) = self.truth.avoid.iter().find(|z| !text.contains(&d(z))) {
             return Some(format!("Stay away from {}.", d(z)));
         }
@@ -385,13 +394,6 @@ impl<P> RuleUser<P> {
             if !text.contains(&format!("{} before {}", d(x), d(y))) {
                 return Some(format!("Go to {} before {}.", d(x), d(y)));
             }
-        }
-        let alternatives = text.contains(" or go to ");
-        if self.truth.choice && !alternatives {
-            return Some("Just one of them is enough.".into());
-        }
-        if !self.truth.choice && alternatives {
-            return Some("I need all of them.".into());
         }
         None
     }

@@ -19,8 +19,13 @@ pub struct TrainOptions {
     pub steps: usize,
     /// Formulas per step.
     pub batch: usize,
-    /// Adam learning rate.
+    /// Adam learning rate (at the first step).
     pub lr: f32,
+    /// Learning rate at the last step of the schedule, reached by cosine decay from `lr`;
+    /// `None` keeps `lr` constant. A decay lets a long continued run settle instead of
+    /// oscillating around the optimum (held-out reconstruction jumps by ±5 points at 2e-3).
+    #[serde(default)]
+    pub lr_final: Option<f32>,
     /// Final KL weight β.
     pub beta: f32,
     /// Share of the steps over which β ramps linearly from 0 (Sønderby et al. 2016).
@@ -50,6 +55,7 @@ impl Default for TrainOptions {
             steps: 2000,
             batch: 64,
             lr: 2e-3,
+            lr_final: None,
             beta: 1.0,
             warmup: 0.15,
             free_bits: 0.1,
@@ -212,6 +218,7 @@ pub fn train_with(
             threads: opts.threads,
         };
         let (grad, stats) = elbo_gradient(&vae.weights, &vae.tables, &seqs, settings);
+        adam.lr = learning_rate(opts, step);
         adam.update(&mut vae.weights, &grad);
         acc_loss += stats.loss;
         acc_recon += stats.recon;
@@ -279,6 +286,15 @@ pub fn train_with(
     }
 }
 
+/// The learning rate of `step` (1-based) under the cosine schedule laid out over `opts.steps`.
+fn learning_rate(opts: &TrainOptions, step: usize) -> f32 {
+    let Some(last) = opts.lr_final else {
+        return opts.lr;
+    };
+    let progress = (step.saturating_sub(1) as f32 / (opts.steps.max(2) - 1) as f32).min(1.0);
+    last + 0.5 * (opts.lr - last) * (1.0 + (std::f32::consts::PI * progress).cos())
+}
+
 fn progress_bar(opts: &TrainOptions) -> indicatif::ProgressBar {
     if !opts.progress {
         return indicatif::ProgressBar::hidden();
@@ -290,4 +306,31 @@ fn progress_bar(opts: &TrainOptions) -> indicatif::ProgressBar {
         bar.set_style(style.progress_chars("=> "));
     }
     bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cosine_schedule_runs_from_lr_to_lr_final() {
+        let opts = TrainOptions {
+            steps: 101,
+            lr: 1e-3,
+            lr_final: Some(1e-4),
+            ..TrainOptions::default()
+        };
+        assert!((learning_rate(&opts, 1) - 1e-3).abs() < 1e-9);
+        assert!((learning_rate(&opts, 51) - 5.5e-4).abs() < 1e-7);
+        assert!((learning_rate(&opts, 101) - 1e-4).abs() < 1e-9);
+        // A replayed run stopped early and a run past the schedule stay in range.
+        assert!((learning_rate(&opts, 500) - 1e-4).abs() < 1e-9);
+        let rates: Vec<f32> = (1..=101).map(|s| learning_rate(&opts, s)).collect();
+        assert!(rates.windows(2).all(|w| w[1] <= w[0]));
+        let constant = TrainOptions {
+            lr_final: None,
+            ..opts
+        };
+        assert_eq!(learning_rate(&constant, 77), 1e-3);
+    }
 }

@@ -2,7 +2,7 @@
 //! front end can stand in for the user: `next_prompt` says what the loop waits for (approval of
 //! a plan, an answer to a question, or nothing: finished), `approve` and `give_answer` supply it.
 
-use std::collections::VecDeque;
+use std::collections::{BTreeMap, VecDeque};
 use std::time::Instant;
 
 use clarify_logic::Spec;
@@ -100,6 +100,7 @@ struct RoundWork {
     pending_stop: Option<StopReason>,
     plan: Option<serde_json::Value>,
     plan_error: Option<String>,
+    unplannable: Vec<SpecRecord>,
     approved: Option<bool>,
     query: Option<Query>,
     candidates: Vec<CandidateRecord>,
@@ -139,7 +140,14 @@ pub struct EpisodeState<L, C, P: SpecPlanner> {
     verify_next: bool,
     /// The φ_best the last read-back confirmed.
     verified: Option<Spec>,
+    /// Formulas the planner failed on, with its error: the robot cannot act on them, so they
+    /// are passed over for φ_best (and never planned twice).
+    unplannable: BTreeMap<String, String>,
 }
+
+/// Readings φ_best may fall back past in one round when the planner fails on them; each try
+/// costs a planner call, which can take the planner's whole time limit.
+const MAX_PLAN_FALLBACKS: usize = 3;
 
 /// Utility of φ_best after a read-back at or above which the answer counts as a confirmation.
 const CONFIRMED_UTILITY: f64 = 0.75;
@@ -281,6 +289,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             closed: false,
             verify_next: false,
             verified: None,
+            unplannable: BTreeMap::new(),
         };
         let mut t = StageTimings::default();
         state.candidate_points = state.encode(&candidates, &mut t)?;
@@ -519,9 +528,11 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         };
         let gp = GaussianProcess::fit_warm(&self.observations(), &gp_config, self.warm.as_ref())?;
         let predictions = gp.predict(&self.candidate_points)?;
-        let best_index = best_by_mean(&predictions).ok_or(BalError::NoCandidates {
-            instruction: self.instruction.clone(),
-        })?;
+        let best_index = self
+            .plannable_best(&predictions, &[])
+            .ok_or(BalError::NoCandidates {
+                instruction: self.instruction.clone(),
+            })?;
         let cov = gp.joint_covariance(&self.candidate_points)?;
         let m = self.candidate_points.len();
         let entropy = match self.config.entropy_scope {
@@ -568,13 +579,14 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             pending_stop,
             plan: None,
             plan_error: None,
+            unplannable: Vec::new(),
             approved: None,
             query: None,
             candidates: self.candidates.iter().map(CandidateRecord::of).collect(),
             timings,
         });
         if self.config.stop == StopMode::Approval {
-            self.plan_best()?;
+            self.plan_best_or_fall_back()?;
             if self.current_plan().is_some() {
                 self.phase = Phase::AwaitApproval;
                 return Ok(());
@@ -583,19 +595,102 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         self.after_verdict()
     }
 
-    /// Plans φ_best (eq. 4) unless the cached plan is for the same formula.
+    /// The candidate of highest posterior mean that is not known to be unplannable and not in
+    /// `skip`; the overall best when every candidate is (the episode must still name one).
+    fn plannable_best(&self, predictions: &[Prediction], skip: &[usize]) -> Option<usize> {
+        let open: Vec<Prediction> = predictions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let formula = canonical_formula(&self.candidates[i].spec);
+                if skip.contains(&i) || self.unplannable.contains_key(&formula) {
+                    Prediction {
+                        mean: f64::NEG_INFINITY,
+                        ..*p
+                    }
+                } else {
+                    *p
+                }
+            })
+            .collect();
+        match best_by_mean(&open) {
+            Some(i) if open[i].mean > f64::NEG_INFINITY => Some(i),
+            _ => best_by_mean(predictions),
+        }
+    }
+
+    /// Plans φ_best; when the planner fails, φ_best falls back to the next reading by
+    /// posterior mean, up to [`MAX_PLAN_FALLBACKS`] times. A reading the robot cannot realise
+    /// is no use to the user whatever its utility, and the user cannot answer their way out
+    /// of it: LM+P gets the same benefit by planning down its ranked list.
+    fn plan_best_or_fall_back(&mut self) -> Result<(), BalError> {
+        self.plan_best()?;
+        let mut tried = Vec::new();
+        for _ in 0..MAX_PLAN_FALLBACKS {
+            if self.current_plan().is_some() {
+                return Ok(());
+            }
+            let Some(work) = self.work.as_mut() else {
+                return Ok(());
+            };
+            let Some(i) = self
+                .candidates
+                .iter()
+                .position(|c| canonical_formula(&c.spec) == work.best.formula)
+            else {
+                return Ok(());
+            };
+            tried.push(i);
+            if let Some((formula, Err(e))) = &self.plan {
+                self.unplannable.insert(formula.clone(), e.clone());
+            }
+            let predictions = work.gp.predict(&self.candidate_points)?;
+            let Some(next) = self.plannable_best(&predictions, &tried) else {
+                return Ok(());
+            };
+            if tried.contains(&next)
+                || self
+                    .unplannable
+                    .contains_key(&canonical_formula(&self.candidates[next].spec))
+            {
+                return Ok(());
+            }
+            let Some(work) = self.work.as_mut() else {
+                return Ok(());
+            };
+            work.unplannable.push(work.best.clone());
+            work.best = spec_record(&self.candidates[next].spec);
+            work.best_point = self.candidate_points[next].clone();
+            work.best_mean = predictions[next].mean;
+            self.plan_best()?;
+        }
+        Ok(())
+    }
+
+    /// Plans φ_best (eq. 4) unless the cached plan is for the same formula or the planner
+    /// already failed on it.
     fn plan_best(&mut self) -> Result<(), BalError> {
         let Some(work) = self.work.as_mut() else {
             return Ok(());
         };
         let cached = matches!(&self.plan, Some((f, _)) if *f == work.best.formula);
         if !cached {
-            let t = Instant::now();
-            let result = self
-                .planner
-                .plan(&work.best.spec)
-                .map_err(|e| e.to_string());
-            work.timings.planning_ms += ms(t);
+            let result = match self.unplannable.get(&work.best.formula) {
+                Some(e) => Err(e.clone()),
+                None => {
+                    let t = Instant::now();
+                    let result = self
+                        .planner
+                        .plan(&work.best.spec)
+                        .map_err(|e| e.to_string());
+                    work.timings.planning_ms += ms(t);
+                    result
+                }
+            };
+            if let Err(e) = &result {
+                self.unplannable
+                    .insert(work.best.formula.clone(), e.clone());
+            }
             self.plan = Some((work.best.formula.clone(), result));
         }
         match &self.plan {
@@ -841,6 +936,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
             entropy: work.entropy,
             plan: work.plan.clone(),
             plan_error: work.plan_error.clone(),
+            unplannable: work.unplannable.clone(),
             approved: work.approved,
             query: query.as_ref().map(|q| q.0.clone()),
             question: query.map(|q| q.1),
@@ -874,7 +970,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
 
     /// Ends the episode: plans φ̂ if it was not planned yet and journals the last round.
     fn finish(&mut self, reason: StopReason) -> Result<(), BalError> {
-        self.plan_best()?;
+        self.plan_best_or_fall_back()?;
         if let Some(mut work) = self.work.take() {
             let record = RoundRecord {
                 round: self.round,
@@ -885,6 +981,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
                 entropy: work.entropy,
                 plan: work.plan.clone(),
                 plan_error: work.plan_error.clone(),
+                unplannable: std::mem::take(&mut work.unplannable),
                 approved: work.approved,
                 query: None,
                 question: None,

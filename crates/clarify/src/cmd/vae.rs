@@ -47,6 +47,9 @@ pub struct TrainArgs {
     /// Adam learning rate.
     #[arg(long, default_value_t = 2e-3)]
     lr: f32,
+    /// Learning rate at the last step: cosine decay from --lr over --steps (default: constant).
+    #[arg(long)]
+    lr_final: Option<f32>,
     /// Final KL weight β.
     #[arg(long, default_value_t = 1.0)]
     beta: f32,
@@ -147,6 +150,7 @@ fn train(a: TrainArgs) -> CmdResult {
             steps: a.steps,
             batch: a.batch,
             lr: a.lr,
+            lr_final: a.lr_final,
             beta: a.beta,
             warmup: a.warmup,
             free_bits: a.free_bits,
