@@ -206,7 +206,10 @@ impl CbfFilter {
             nominal.v * cos - l * nominal.omega * sin,
             nominal.v * sin + l * nominal.omega * cos,
         ];
-        let inward = pdot[0] * g[0] + pdot[1] * g[1];
+        // Only driving into the obstacle can deadlock; the look-ahead point's sideways motion
+        // while the robot turns in place is the tracker re-aiming, and biasing it would fight
+        // the turn (the robot then rocks on the spot).
+        let inward = nominal.v * (cos * g[0] + sin * g[1]);
         if inward >= 0.0 {
             return (nominal, false);
         }

@@ -210,15 +210,28 @@ impl Mpc {
         let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());
         let mut b = Vec::new();
         let mut row = 0;
+        // θ̄_k accumulated from the current heading (the rollout's states are wrapped).
+        let unwrapped: Vec<f64> = us
+            .iter()
+            .scan(state.theta, |theta, u| {
+                let here = *theta;
+                *theta += dt * u.omega;
+                Some(here)
+            })
+            .collect();
         // Dynamics: x_{k+1} = A_k x_k + B_k u_k + c_k, linearised at (x̄_k, ū_k).
         for k in 0..n {
             let (xb, ub) = (xs[k], us[k]);
-            let (s, co) = xb.theta.sin_cos();
+            // The QP's θ runs on from the current heading without wrapping, so the point it is
+            // linearised about must too: a wrapped θ̄ puts a 2π error into the affine term of
+            // every step after the rollout crosses ±π, and the tracker turns the wrong way.
+            let theta_bar = unwrapped[k];
+            let (s, co) = theta_bar.sin_cos();
             // f(x̄, ū) by Euler, consistent with the Jacobians below.
             let f = [
                 xb.x + dt * ub.v * co,
                 xb.y + dt * ub.v * s,
-                xb.theta + dt * ub.omega,
+                theta_bar + dt * ub.omega,
             ];
             let a_mat = [
                 [1.0, 0.0, -dt * ub.v * s],
@@ -226,7 +239,7 @@ impl Mpc {
                 [0.0, 0.0, 1.0],
             ];
             let b_mat = [[dt * co, 0.0], [dt * s, 0.0], [0.0, dt]];
-            let xbar = [xb.x, xb.y, xb.theta];
+            let xbar = [xb.x, xb.y, theta_bar];
             let x_now = [state.x, state.y, state.theta];
             for r in 0..3 {
                 // Affine term c = f − A x̄ − B ū.

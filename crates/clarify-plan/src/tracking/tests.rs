@@ -7,6 +7,8 @@ use clarify_logic::Spec;
 use clarify_logic::stl::Formula;
 use clarify_scene::{Domain, Geometry, Scene, SceneObject};
 
+use super::mpc::{Mpc, MpcConfig};
+use super::unicycle::{Input, State};
 use super::*;
 use crate::milp::MilpPlanner;
 use crate::planner::{PlanOptions, Planner};
@@ -312,4 +314,74 @@ fn a_hundred_seeded_school_runs_never_collide() {
 #[ignore]
 fn a_hundred_seeded_factory_runs_never_collide() {
     assert_site_is_safe("factory", 100, Duration::from_secs(5));
+}
+
+#[test]
+fn the_tracker_turns_smoothly_towards_a_reference_behind_its_shoulder() {
+    // The reference runs off 70° to the robot's left (a corridor turn after a door), so the
+    // heading passes ±π. With the linearisation about wrapped headings the tracker answered
+    // with ω = ±1 on alternate steps here and drove straight on (17 of 98 school runs stuck).
+    let config = MpcConfig::default();
+    let mut mpc = Mpc::new(config);
+    let mut s = State {
+        x: 0.0,
+        y: 0.0,
+        theta: 2.32,
+    };
+    let mut last = Input { v: 0.6, omega: 0.0 };
+    let mut omegas = Vec::new();
+    let reference = |t: f64| [-0.59 - 0.8 * t, -0.29];
+    for k in 0..60 {
+        let t = k as f64 * config.dt;
+        let refs: Vec<[f64; 2]> = (1..=config.horizon)
+            .map(|i| reference(t + i as f64 * config.dt))
+            .collect();
+        let u = mpc.control(s, last, &refs).expect("the QP solves");
+        omegas.push(u.omega);
+        s = s.step(u, config.dt);
+        last = u;
+    }
+    let sign_changes = omegas[..10]
+        .windows(2)
+        .filter(|w| w[0] * w[1] < -0.25)
+        .count();
+    assert_eq!(sign_changes, 0, "turn rates {omegas:?}");
+    assert!(omegas[..5].iter().all(|&w| w > 0.0), "{omegas:?}");
+    let end = reference(6.0);
+    let error = (s.x - end[0]).hypot(s.y - end[1]);
+    assert!(
+        error < 0.6,
+        "{error} m behind after 6 s, turn rates {omegas:?}"
+    );
+}
+
+#[test]
+fn the_circulation_bias_leaves_a_turn_on_the_spot_alone() {
+    use super::cbf::{CbfConfig, CbfFilter};
+    use super::obstacles::{Obstacle, Shape};
+    // A wall 0.3 m beyond the disc, half a radian off the heading; the tracker stands still
+    // and turns (its look-ahead point then swings sideways, partly towards the wall).
+    let wall = Obstacle {
+        id: "wall".into(),
+        shape: Shape::Disc {
+            center: [1.2, 0.0],
+            radius: 0.5,
+        },
+    };
+    let mut filter = CbfFilter::new(CbfConfig::default());
+    let s = State {
+        x: 0.0,
+        y: 0.0,
+        theta: 0.5,
+    };
+    let turn = Input {
+        v: 0.0,
+        omega: -1.0,
+    };
+    let out = filter.filter(s, turn, std::slice::from_ref(&wall));
+    assert!(!out.circulating, "{out:?}");
+    assert!((out.input.omega + 1.0).abs() < 1e-3, "{out:?}");
+    // Driving into it is what the bias is for.
+    let drive = Input { v: 0.8, omega: 0.0 };
+    assert!(filter.filter(s, drive, &[wall]).circulating);
 }
