@@ -1,10 +1,7 @@
 //! `clarify ask` driven through piped input, as a script or a person at a prompt would.
 
-use assert_cmd::Command;
-
-fn clarify() -> Command {
-    Command::cargo_bin("clarify").expect("the clarify binary is built")
-}
+mod common;
+use common::clarify;
 
 const INSTRUCTION: &str = "touch the green cube, but mind the ball";
 

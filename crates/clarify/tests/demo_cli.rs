@@ -1,11 +1,9 @@
 //! The README's first command and the benchmark harness, end to end through the binary.
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn clarify() -> Command {
-    Command::cargo_bin("clarify").expect("the clarify binary is built")
-}
+mod common;
+use common::clarify;
 
 #[test]
 fn demo_json_follows_the_command_line_contract() {

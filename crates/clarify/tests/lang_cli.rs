@@ -1,31 +1,20 @@
 //! `clarify lang propose` against the command-line contract (DESIGN §9).
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn clarify() -> Command {
-    Command::cargo_bin("clarify").expect("the clarify binary is built")
-}
+mod common;
+use common::{clarify, json_of};
 
 fn propose(scene: &str, instruction: &str) -> Value {
-    let out = clarify()
-        .args([
-            "lang",
-            "propose",
-            "--scene",
-            scene,
-            "--instruction",
-            instruction,
-            "--json",
-        ])
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("one JSON object")
+    json_of(&[
+        "lang",
+        "propose",
+        "--scene",
+        scene,
+        "--instruction",
+        instruction,
+        "--json",
+    ])
 }
 
 fn specs(v: &Value) -> Vec<(String, f64)> {

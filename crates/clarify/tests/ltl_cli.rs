@@ -1,24 +1,10 @@
 //! The `clarify ltl` command-line contract (DESIGN §9): canonical forms, automata in HOA/DOT/
 //! JSON, word acceptance under LTL and LTLf, and exit 2 with line and column on bad input.
 
-use assert_cmd::Command;
 use predicates::prelude::*;
-use serde_json::Value;
 
-fn clarify() -> Command {
-    Command::cargo_bin("clarify").expect("the clarify binary is built")
-}
-
-fn json_out(args: &[&str]) -> Value {
-    let out = clarify()
-        .args(args)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    serde_json::from_slice(&out).expect("stdout is one JSON object")
-}
+mod common;
+use common::{clarify, json_of};
 
 #[test]
 fn check_prints_the_canonical_form_of_infix_and_prefix_formulas() {
@@ -67,7 +53,7 @@ fn automaton_prints_hoa_with_one_state_line_per_state() {
 
 #[test]
 fn automaton_prints_json_and_dot() {
-    let v = json_out(&[
+    let v = json_of(&[
         "ltl",
         "automaton",
         "--formula",
@@ -77,7 +63,7 @@ fn automaton_prints_json_and_dot() {
     ]);
     assert_eq!(v["type"], "buchi");
     assert_eq!(v["states"].as_array().map(Vec::len), Some(4));
-    let v = json_out(&[
+    let v = json_of(&[
         "ltl",
         "automaton",
         "--formula",
@@ -100,7 +86,7 @@ fn automaton_prints_json_and_dot() {
 
 #[test]
 fn accepts_reads_lasso_words_under_ltl() {
-    let yes = json_out(&[
+    let yes = json_of(&[
         "ltl",
         "accepts",
         "--formula",
@@ -112,7 +98,7 @@ fn accepts_reads_lasso_words_under_ltl() {
         "--json",
     ]);
     assert_eq!(yes, serde_json::json!({"accepted": true}));
-    let no = json_out(&[
+    let no = json_of(&[
         "ltl",
         "accepts",
         "--formula",
@@ -128,7 +114,7 @@ fn accepts_reads_lasso_words_under_ltl() {
 
 #[test]
 fn accepts_without_a_cycle_reads_a_finite_word_with_strong_next() {
-    let last = json_out(&[
+    let last = json_of(&[
         "ltl",
         "accepts",
         "--formula",
@@ -138,7 +124,7 @@ fn accepts_without_a_cycle_reads_a_finite_word_with_strong_next() {
         "--json",
     ]);
     assert_eq!(last["accepted"], false);
-    let two = json_out(&[
+    let two = json_of(&[
         "ltl",
         "accepts",
         "--formula",
@@ -162,7 +148,7 @@ fn the_automaton_and_the_semantics_give_the_same_verdicts() {
         ("G (a -> X !a)", "", "{a}{}"),
         ("F G !a", "{a}", "{a}{}"),
     ] {
-        let by_semantics = json_out(&[
+        let by_semantics = json_of(&[
             "ltl",
             "accepts",
             "--formula",
@@ -173,7 +159,7 @@ fn the_automaton_and_the_semantics_give_the_same_verdicts() {
             cycle,
             "--json",
         ]);
-        let by_automaton = json_out(&[
+        let by_automaton = json_of(&[
             "ltl",
             "accepts",
             "--formula",

@@ -1,21 +1,14 @@
 //! `clarify plan` against the command-line contract (DESIGN §9).
 
-use assert_cmd::Command;
 use predicates::prelude::*;
-use serde_json::Value;
 
-fn clarify() -> Command {
-    Command::cargo_bin("clarify").expect("the clarify binary builds")
-}
+mod common;
+use common::{clarify, parse_json};
 
 /// The first goal object of the generated tabletop `panda:SEED`.
 fn goal(seed: u64, k: usize) -> String {
     let scene = clarify_scene::panda::generate(seed).expect("scene generates");
     scene.goal_ids()[k].to_string()
-}
-
-fn json_of(output: &[u8]) -> Value {
-    serde_json::from_slice(output).expect("stdout is one JSON object")
 }
 
 #[test]
@@ -30,7 +23,7 @@ fn a_reachable_panda_goal_plans_with_the_gradient_planner_as_json() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v = json_of(&out.stdout);
+    let v = parse_json(&out.stdout);
     assert_eq!(v["feasible"], true);
     assert_eq!(v["planner"], "gradient");
     assert!(v["robustness"].as_f64().expect("finite robustness") >= 0.0);
@@ -84,7 +77,7 @@ fn two_goals_at_once_are_reported_infeasible_not_as_an_error() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v = json_of(&out.stdout);
+    let v = parse_json(&out.stdout);
     assert_eq!(v["feasible"], false);
     assert_eq!(v["trajectory"], serde_json::json!([]));
     assert!(v["reason"].as_str().is_some_and(|r| !r.is_empty()));
@@ -171,7 +164,7 @@ fn a_city_visit_plans_on_the_landmark_graph_with_infinite_robustness() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let v = json_of(&out.stdout);
+    let v = parse_json(&out.stdout);
     assert_eq!(v["planner"], "automaton");
     assert_eq!(v["robustness"], "inf");
     assert!(!v["trajectory"].as_array().expect("path").is_empty());

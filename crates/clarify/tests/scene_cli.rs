@@ -1,23 +1,12 @@
 //! `clarify scene show` against the command-line contract (DESIGN §9).
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn clarify() -> Command {
-    Command::cargo_bin("clarify").expect("the clarify binary is built")
-}
+mod common;
+use common::{clarify, json_of};
 
 fn show_json(scene: &str) -> Value {
-    let out = clarify()
-        .args(["scene", "show", "--scene", scene, "--json"])
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("one JSON object")
+    json_of(&["scene", "show", "--scene", scene, "--json"])
 }
 
 #[test]

@@ -1,23 +1,15 @@
 //! The `clarify stl` command-line contract (DESIGN §9): outputs, options and exit statuses.
 
-use assert_cmd::Command;
 use predicates::prelude::*;
 use serde_json::Value;
 
+mod common;
+use common::{clarify, json_of};
+
 const RAMP: &str = "tests/data/ramp.csv";
 
-fn clarify() -> Command {
-    Command::cargo_bin("clarify").expect("the clarify binary is built")
-}
-
 fn json(args: &[&str]) -> Value {
-    let out = clarify().args(args).arg("--json").output().expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("one JSON object on stdout")
+    json_of(&[args, &["--json"]].concat())
 }
 
 #[test]

@@ -1,25 +1,13 @@
 //! `clarify task generate` against the command-line contract (DESIGN §9).
 
-use assert_cmd::Command;
 use serde_json::Value;
 
-fn clarify() -> Command {
-    Command::cargo_bin("clarify").expect("the clarify binary is built")
-}
+mod common;
+use common::{clarify, parse_json, stdout_of};
 
 fn generate(args: &[&str]) -> (Value, Vec<u8>) {
-    let out = clarify()
-        .args(["task", "generate", "--json"])
-        .args(args)
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v = serde_json::from_slice(&out.stdout).expect("one JSON object");
-    (v, out.stdout)
+    let stdout = stdout_of(&[&["task", "generate", "--json"], args].concat());
+    (parse_json(&stdout), stdout)
 }
 
 #[test]

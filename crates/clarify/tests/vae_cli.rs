@@ -1,14 +1,9 @@
 //! `clarify vae train` / `clarify vae eval` against the command-line contract (DESIGN §9).
 
-use assert_cmd::Command;
 use predicates::str::contains;
 
-fn clarify() -> Command {
-    match Command::cargo_bin("clarify") {
-        Ok(c) => c,
-        Err(e) => panic!("the clarify binary is not built: {e}"),
-    }
-}
+mod common;
+use common::clarify;
 
 #[test]
 fn train_then_eval_a_tiny_city_model_reports_the_contract_fields() {
