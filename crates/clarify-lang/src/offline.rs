@@ -244,6 +244,12 @@ impl LanguageModule for OfflineLanguage {
         // to a place neither the instruction nor an answer spoke of, is not a reading of
         // what this user said: asking about it would spend a question on nothing.
         let grounded = ground_spec(&self.vocab, spec)?;
+        // Nor one that says where the robot is before it moves (a place outside every temporal
+        // operator): no instruction asks that, the robot never starts at a goal, and the VAE's
+        // far-off samples decode to such run-on conjunctions.
+        if places_at_start(&grounded) {
+            return None;
+        }
         let a = Aspects::of(&grounded, &self.vocab);
         let spoken = self.spoken_goals();
         let plausible = spoken.is_empty() || a.goals.keys().all(|g| spoken.contains(g.as_str()));
@@ -314,6 +320,38 @@ pub fn ground_spec(vocab: &Vocabulary, spec: &Spec) -> Option<Spec> {
     };
     let a = Aspects::of(&grounded, vocab);
     (!a.goals.is_empty()).then_some(grounded)
+}
+
+/// Whether `spec` requires the robot to be at a place at time 0: a positive place
+/// proposition (LTL landmark, STL `at`/`reach`) outside every temporal operator (the right
+/// side of an until counts as inside one).
+pub fn places_at_start(spec: &Spec) -> bool {
+    fn ltl(f: &Ltl) -> bool {
+        match f {
+            Ltl::Prop(_) => true,
+            Ltl::True | Ltl::False | Ltl::Not(_) => false,
+            Ltl::And(a, b) | Ltl::Or(a, b) | Ltl::Implies(a, b) | Ltl::Iff(a, b) => {
+                ltl(a) || ltl(b)
+            }
+            Ltl::Next(_) | Ltl::Finally(_) | Ltl::Globally(_) => false,
+            Ltl::Until(a, _) | Ltl::WeakUntil(a, _) => ltl(a),
+            Ltl::Release(_, b) => ltl(b),
+        }
+    }
+    fn stl(f: &Formula) -> bool {
+        match f {
+            Formula::Prop(p) => matches!(p.name.as_str(), "at" | "reach"),
+            Formula::True | Formula::False | Formula::Pred(_) | Formula::Not(_) => false,
+            Formula::And(parts) | Formula::Or(parts) => parts.iter().any(stl),
+            Formula::Implies(a, b) | Formula::Iff(a, b) => stl(a) || stl(b),
+            Formula::Next(_) | Formula::Eventually(..) | Formula::Always(..) => false,
+            Formula::Until(_, a, _) => stl(a),
+        }
+    }
+    match spec {
+        Spec::Ltl(f) => ltl(f),
+        Spec::Stl(f) => stl(f),
+    }
 }
 
 /// Why a specification does not fit a scene, for repair prompts and error messages.

@@ -59,3 +59,30 @@ fn hand_written_commands_are_mostly_understood() {
     assert!(total >= 100);
     assert!(rate >= 0.7, "only {contained}/{total} contained");
 }
+
+#[test]
+fn a_reading_that_puts_the_robot_at_a_place_before_it_moves_does_not_ground() {
+    let scene = clarify_scene::load("city:boston").expect("built-in scene");
+    let mut lang = OfflineLanguage::new(&scene, OfflineConfig::default());
+    lang.propose("go to Panera Bread and then the supermarket")
+        .expect("grounds");
+    let ltl = |text: &str| Spec::Ltl(clarify_logic::ltl::parse(text).expect("valid LTL"));
+    let plain = ltl("F (panera_bread & F jiaho_supermarket)");
+    assert!(lang.ground(&plain).is_some());
+    // What a far-off latent sample decodes to: the same task with a bare conjunct, which
+    // would require starting at Panera Bread (the robot never does).
+    for run_on in [
+        "F (panera_bread & F jiaho_supermarket) & panera_bread",
+        "(F jiaho_supermarket | panera_bread) & F panera_bread",
+        "panera_bread U F jiaho_supermarket",
+    ] {
+        assert!(lang.ground(&ltl(run_on)).is_none(), "{run_on} grounded");
+    }
+    // A place under a temporal operator, or only negated at the start, is fine.
+    for fine in [
+        "(!jiaho_supermarket U panera_bread) & F jiaho_supermarket",
+        "G F panera_bread & F jiaho_supermarket",
+    ] {
+        assert!(lang.ground(&ltl(fine)).is_some(), "{fine} did not ground");
+    }
+}
