@@ -4,10 +4,12 @@
 use std::io::Write;
 use std::sync::{Arc, Mutex};
 
-use clarify_bal::fakes::{FakeCodec, FakeLanguage, FakePlanner, FakeUser, SilentUser, Universe};
+use clarify_bal::fakes::{
+    FakeCodec, FakeLanguage, FakePlan, FakePlanner, FakeUser, SilentUser, Universe,
+};
 use clarify_bal::{
-    BalError, Candidate, EpisodeConfig, EpisodeState, Journal, Prompt, StopMode, StopReason,
-    canonical_formula, parse_journal, resume_episode, run_episode,
+    BalError, Candidate, EpisodeConfig, EpisodeResult, EpisodeState, Journal, Prompt, StopMode,
+    StopReason, canonical_formula, parse_journal, resume_episode, run_episode,
 };
 use clarify_logic::Spec;
 use clarify_logic::ltl::Ltl;
@@ -449,6 +451,32 @@ fn no_candidates_is_an_error_that_names_the_instruction() {
     assert!(err.to_string().contains("fly to the moon"));
 }
 
+/// An approval-mode episode whose planner reports `fails_on` infeasible.
+fn episode_with_a_failing_planner(
+    universe: Universe,
+    initial: Vec<Candidate>,
+    truth: &str,
+    fails_on: &str,
+    journal: Option<Journal>,
+) -> EpisodeResult<FakePlan> {
+    let codec = FakeCodec::new(universe.clone());
+    let mut user = FakeUser::new(universe, truth);
+    let mut planner = FakePlanner {
+        fails_on: Some(fails_on.to_string()),
+        ..FakePlanner::default()
+    };
+    run_episode(
+        &mut FakeLanguage::new(initial, vec![]),
+        &mut user,
+        &codec,
+        &mut planner,
+        "go",
+        &config(StopMode::Approval),
+        journal,
+    )
+    .unwrap()
+}
+
 #[test]
 fn an_unplannable_reading_is_passed_over_for_the_next_best_and_journaled() {
     let (universe, mut initial, truth) = world();
@@ -462,23 +490,14 @@ fn an_unplannable_reading_is_passed_over_for_the_next_best_and_journaled() {
         },
     );
     let first_best = canonical_formula(&initial[0].spec);
-    let codec = FakeCodec::new(universe.clone());
-    let mut user = FakeUser::new(universe, &truth);
-    let mut planner = FakePlanner {
-        fails_on: Some(first_best.clone()),
-        ..FakePlanner::default()
-    };
     let buf = SharedBuf::default();
-    let r = run_episode(
-        &mut FakeLanguage::new(initial, vec![]),
-        &mut user,
-        &codec,
-        &mut planner,
-        "go",
-        &config(StopMode::Approval),
+    let r = episode_with_a_failing_planner(
+        universe,
+        initial,
+        &truth,
+        &first_best,
         Some(Journal::to_writer(buf.clone())),
-    )
-    .unwrap();
+    );
     let journal = parse_journal(&buf.text(), "test").unwrap();
     // The prior's favourite cannot be planned: round 0 falls back past it, says so, and still
     // shows the user a plan.
@@ -505,25 +524,9 @@ fn an_unplannable_reading_is_passed_over_for_the_next_best_and_journaled() {
 }
 
 #[test]
-fn when_nothing_can_be_planned_the_episode_still_ends_with_the_planners_error() {
+fn when_the_users_own_task_cannot_be_planned_the_loop_never_claims_approval() {
     let (universe, initial, truth) = world();
-    let codec = FakeCodec::new(universe.clone());
-    let mut user = FakeUser::new(universe, &truth);
-    // The user's own task is unplannable: the loop may fall back but never approves.
-    let mut planner = FakePlanner {
-        fails_on: Some(truth.clone()),
-        ..FakePlanner::default()
-    };
-    let r = run_episode(
-        &mut FakeLanguage::new(initial, vec![]),
-        &mut user,
-        &codec,
-        &mut planner,
-        "go",
-        &config(StopMode::Approval),
-        None,
-    )
-    .unwrap();
+    let r = episode_with_a_failing_planner(universe, initial, &truth, &truth, None);
     assert_ne!(r.reason, StopReason::Approved);
     assert!(r.rounds <= 10);
 }
