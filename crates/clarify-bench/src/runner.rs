@@ -178,6 +178,7 @@ where
     } else {
         ProgressBar::hidden()
     };
+    let order = interleaved(&mine);
     let results: Mutex<Vec<Option<EpisodeRecord>>> = Mutex::new(vec![None; mine.len()]);
     let next = AtomicUsize::new(0);
     let failure: Mutex<Option<BenchError>> = Mutex::new(None);
@@ -185,8 +186,10 @@ where
         for _ in 0..workers.max(1) {
             scope.spawn(|| {
                 loop {
-                    let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(task) = mine.get(i) else { break };
+                    let Some(&i) = order.get(next.fetch_add(1, Ordering::SeqCst)) else {
+                        break;
+                    };
+                    let task = mine[i];
                     let id = task.id();
                     let rec = match dir.and_then(|d| d.finished(&id)) {
                         Some(rec) => rec,
@@ -218,6 +221,28 @@ where
         .into_inner()
         .map_err(|_| BenchError::Internal("a worker thread panicked".into()))?;
     Ok(results.into_iter().flatten().collect())
+}
+
+/// The order the workers take episodes in: the first method of every task, then the second of
+/// every task, and so on. Methods on one task share its generation (which can take seconds of
+/// planner calls), so taking them side by side leaves all but one worker waiting for it;
+/// neighbouring tasks generate in parallel. Results keep the list's own order.
+fn interleaved(episodes: &[&EpisodeTask]) -> Vec<usize> {
+    let mut seen: std::collections::HashMap<(&str, &str, u64), usize> =
+        std::collections::HashMap::new();
+    let mut keyed: Vec<(usize, usize)> = episodes
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let rank = seen
+                .entry((t.domain.as_str(), t.family.as_str(), t.seed))
+                .or_insert(0);
+            *rank += 1;
+            (*rank, i)
+        })
+        .collect();
+    keyed.sort_unstable();
+    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 /// Combines the records of several result folders (shards) into `out`, rejecting two different
@@ -291,6 +316,22 @@ mod tests {
             4,
             10,
         )
+    }
+
+    #[test]
+    fn workers_take_one_method_of_every_task_before_the_next_method() {
+        let t = tasks();
+        let refs: Vec<&EpisodeTask> = t.iter().collect();
+        let order = interleaved(&refs);
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..t.len()).collect::<Vec<_>>(), "a permutation");
+        // The first eight picks are eight different tasks, all with the list's first method.
+        let first: Vec<&EpisodeTask> = order[..8].iter().map(|&i| &t[i]).collect();
+        assert!(first.iter().all(|x| x.method == Method::ALL[0]));
+        let tasks: std::collections::HashSet<_> =
+            first.iter().map(|x| (&x.domain, x.seed)).collect();
+        assert_eq!(tasks.len(), 8);
     }
 
     #[test]
