@@ -194,7 +194,13 @@ where
                     let rec = match dir.and_then(|d| d.finished(&id)) {
                         Some(rec) => rec,
                         None => {
-                            let rec = run_one(task, dir.map(|d| d.journal_path(&id)));
+                            // Filed under the list's id even when the task moved to a derived
+                            // seed (its record keeps that seed): a rerun finds it there, and
+                            // the journal beside it has the same name.
+                            let rec = EpisodeRecord {
+                                id: id.clone(),
+                                ..run_one(task, dir.map(|d| d.journal_path(&id)))
+                            };
                             if let Some(d) = dir
                                 && let Err(e) = d.store(&rec)
                                 && let Ok(mut f) = failure.lock()
@@ -372,6 +378,30 @@ mod tests {
         .unwrap();
         assert_eq!(all.len(), t.len());
         assert_eq!(calls.load(Ordering::SeqCst), t.len());
+    }
+
+    #[test]
+    fn an_episode_whose_task_moved_to_a_derived_seed_is_found_again_on_a_rerun() {
+        let dir = tempfile::tempdir().unwrap();
+        let run = RunDir::create(dir.path()).unwrap();
+        let t = tasks();
+        let calls = AtomicUsize::new(0);
+        // The task generator gave up on every list seed and used seed + 1 000 003.
+        let moved = |task: &EpisodeTask, _: Option<PathBuf>| {
+            calls.fetch_add(1, Ordering::SeqCst);
+            fake_record(&EpisodeTask {
+                seed: task.seed + 1_000_003,
+                ..task.clone()
+            })
+        };
+        run_all(&t, Shard::ALL, 2, Some(&run), false, moved).unwrap();
+        let again = run_all(&t, Shard::ALL, 2, Some(&run), false, moved).unwrap();
+        assert_eq!(calls.load(Ordering::SeqCst), t.len(), "nothing ran twice");
+        assert_eq!(run.all_records().unwrap().len(), t.len());
+        assert!(
+            again.iter().all(|r| r.seed > 1_000_000),
+            "records keep the real seed"
+        );
     }
 
     #[test]
