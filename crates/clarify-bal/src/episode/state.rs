@@ -529,7 +529,7 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         let gp = GaussianProcess::fit_warm(&self.observations(), &gp_config, self.warm.as_ref())?;
         let predictions = gp.predict(&self.candidate_points)?;
         let best_index = self
-            .plannable_best(&predictions, &[])
+            .plannable_best(&predictions)
             .ok_or(BalError::NoCandidates {
                 instruction: self.instruction.clone(),
             })?;
@@ -595,15 +595,15 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
         self.after_verdict()
     }
 
-    /// The candidate of highest posterior mean that is not known to be unplannable and not in
-    /// `skip`; the overall best when every candidate is (the episode must still name one).
-    fn plannable_best(&self, predictions: &[Prediction], skip: &[usize]) -> Option<usize> {
+    /// The candidate of highest posterior mean that is not known to be unplannable; the overall
+    /// best when every candidate is (the episode must still name one).
+    fn plannable_best(&self, predictions: &[Prediction]) -> Option<usize> {
         let open: Vec<Prediction> = predictions
             .iter()
             .enumerate()
             .map(|(i, p)| {
                 let formula = canonical_formula(&self.candidates[i].spec);
-                if skip.contains(&i) || self.unplannable.contains_key(&formula) {
+                if self.unplannable.contains_key(&formula) {
                     Prediction {
                         mean: f64::NEG_INFINITY,
                         ..*p
@@ -625,41 +625,31 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
     /// of it: LM+P gets the same benefit by planning down its ranked list.
     fn plan_best_or_fall_back(&mut self) -> Result<(), BalError> {
         self.plan_best()?;
-        let mut tried = Vec::new();
+        if self.current_plan().is_some() {
+            return Ok(());
+        }
+        let Some(work) = self.work.as_ref() else {
+            return Ok(());
+        };
+        let predictions = work.gp.predict(&self.candidate_points)?;
         for _ in 0..MAX_PLAN_FALLBACKS {
             if self.current_plan().is_some() {
-                return Ok(());
+                break;
             }
+            // `plan_best` filed the failed φ_best as unplannable, so this is the next reading;
+            // an unplannable one back means every candidate has failed.
+            let Some(next) = self.plannable_best(&predictions) else {
+                break;
+            };
+            let spec = &self.candidates[next].spec;
             let Some(work) = self.work.as_mut() else {
-                return Ok(());
+                break;
             };
-            let Some(i) = self
-                .candidates
-                .iter()
-                .position(|c| canonical_formula(&c.spec) == work.best.formula)
-            else {
-                return Ok(());
-            };
-            tried.push(i);
-            if let Some((formula, Err(e))) = &self.plan {
-                self.unplannable.insert(formula.clone(), e.clone());
+            if self.unplannable.contains_key(&canonical_formula(spec)) {
+                break;
             }
-            let predictions = work.gp.predict(&self.candidate_points)?;
-            let Some(next) = self.plannable_best(&predictions, &tried) else {
-                return Ok(());
-            };
-            if tried.contains(&next)
-                || self
-                    .unplannable
-                    .contains_key(&canonical_formula(&self.candidates[next].spec))
-            {
-                return Ok(());
-            }
-            let Some(work) = self.work.as_mut() else {
-                return Ok(());
-            };
             work.unplannable.push(work.best.clone());
-            work.best = spec_record(&self.candidates[next].spec);
+            work.best = spec_record(spec);
             work.best_point = self.candidate_points[next].clone();
             work.best_mean = predictions[next].mean;
             self.plan_best()?;
