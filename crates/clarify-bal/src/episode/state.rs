@@ -674,13 +674,13 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
                         .plan(&work.best.spec)
                         .map_err(|e| e.to_string());
                     work.timings.planning_ms += ms(t);
+                    if let Err(e) = &result {
+                        self.unplannable
+                            .insert(work.best.formula.clone(), e.clone());
+                    }
                     result
                 }
             };
-            if let Err(e) = &result {
-                self.unplannable
-                    .insert(work.best.formula.clone(), e.clone());
-            }
             self.plan = Some((work.best.formula.clone(), result));
         }
         match &self.plan {
