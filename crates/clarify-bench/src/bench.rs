@@ -76,6 +76,7 @@ pub fn feasible_task(
         let seed_k = seed.wrapping_add(k * 1_000_003);
         let options = clarify_plan::planner::PlanOptions {
             time_limit: std::time::Duration::from_secs(FEASIBILITY_SECONDS),
+            max_iterations: domain.is_site().then_some(FEASIBILITY_LAZY_ROUNDS),
             ..plan_options(seed_k)
         };
         let mut tries = 0;
@@ -94,9 +95,14 @@ pub fn feasible_task(
     Err(BenchError::Episode(last))
 }
 
-/// The feasibility filter's planner time limit: generous, so load on the machine rarely
-/// decides which task a seed gives.
-const FEASIBILITY_SECONDS: u64 = 15;
+/// The feasibility filter's planner time limit: only a safety net. What decides is the work
+/// budget below, so load on the machine does not decide which task a seed gives.
+const FEASIBILITY_SECONDS: u64 = 40;
+
+/// The site filter's work budget: MILP lazy obstacle rounds per solve. A spec that needs more
+/// is one the episode's planner could only meet near its time limit, so it is passed over the
+/// same way on an idle and on a loaded machine.
+const FEASIBILITY_LAZY_ROUNDS: usize = 4;
 
 /// Derived seeds tried when a seed yields no plannable task.
 const SEED_RETRIES: u64 = 4;

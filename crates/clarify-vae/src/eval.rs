@@ -24,6 +24,10 @@ pub struct EvalReport {
     pub ted_spearman: f64,
     /// Pairs used for the correlation.
     pub pairs: usize,
+    /// Where inexact reconstructions first go wrong: the non-terminal being rewritten at the
+    /// first differing position, with its share of the held-out formulas (tells bound errors
+    /// from slot or structure errors).
+    pub first_error: Vec<(String, f64)>,
 }
 
 /// Whether a specification survives printing and parsing unchanged (the "parses" test).
@@ -47,6 +51,7 @@ pub fn evaluate(vae: &Vae, heldout: &[Vec<usize>], n: usize, seed: u64) -> EvalR
     let held = &heldout[..heldout.len().min(n)];
     let rec = reconstruction(vae, held);
     let (ted_spearman, pairs) = latent_ted_correlation(vae, held, 2000, seed);
+    let first_error = first_errors(vae, held);
     EvalReport {
         n,
         validity: valid as f64 / n.max(1) as f64,
@@ -54,7 +59,40 @@ pub fn evaluate(vae: &Vae, heldout: &[Vec<usize>], n: usize, seed: u64) -> EvalR
         formula_exact: rec.formula_exact,
         ted_spearman,
         pairs,
+        first_error,
     }
+}
+
+/// For each non-terminal, the share of `seqs` whose greedy reconstruction first departs from
+/// the original at a production of that non-terminal, largest first.
+pub fn first_errors(vae: &Vae, seqs: &[Vec<usize>]) -> Vec<(String, f64)> {
+    if seqs.is_empty() {
+        return Vec::new();
+    }
+    let grammar = vae.grammar();
+    let mu = vae.encode_tokens(seqs);
+    let decoded = vae
+        .decode_tokens(&mu, grammar.spec().slots)
+        .unwrap_or_default();
+    let mut counts = std::collections::BTreeMap::<&'static str, usize>::new();
+    for (want, got) in seqs.iter().zip(&decoded) {
+        let at = want.iter().zip(got).position(|(a, b)| a != b);
+        let token = match at {
+            Some(i) => Some(want[i]),
+            // One is a prefix of the other: the shorter one ended (or padded) early.
+            None if want.len() != got.len() => want.get(got.len()).or(got.get(want.len())).copied(),
+            None => None,
+        };
+        if let Some(t) = token.and_then(|t| grammar.productions().get(t)) {
+            *counts.entry(t.lhs.name()).or_default() += 1;
+        }
+    }
+    let mut out: Vec<(String, f64)> = counts
+        .into_iter()
+        .map(|(k, c)| (k.to_string(), c as f64 / seqs.len() as f64))
+        .collect();
+    out.sort_by(|a, b| b.1.total_cmp(&a.1));
+    out
 }
 
 /// Spearman correlation between latent and tree-edit distances over random pairs.

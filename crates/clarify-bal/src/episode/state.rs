@@ -598,6 +598,10 @@ impl<L: LanguageModule, C: LatentCodec, P: SpecPlanner> EpisodeState<L, C, P> {
     /// The candidate of highest posterior mean that is not known to be unplannable; the overall
     /// best when every candidate is (the episode must still name one).
     fn plannable_best(&self, predictions: &[Prediction]) -> Option<usize> {
+        // The common case: nothing has failed to plan, so no candidate needs its formula.
+        if self.unplannable.is_empty() {
+            return best_by_mean(predictions);
+        }
         let open: Vec<Prediction> = predictions
             .iter()
             .enumerate()

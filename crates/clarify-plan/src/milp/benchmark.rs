@@ -61,6 +61,7 @@ pub fn stlpy_reach_avoid(t: usize) -> (Scene, Formula, MilpConfig) {
         hard_avoid_kinds: vec![],
         bisection_tolerance: 0.01,
         route_guide: false,
+        max_lazy_rounds: None,
     };
     (scene, spec, config)
 }

@@ -117,6 +117,10 @@ pub struct MilpConfig {
     /// Plan around the hard obstacles through a corridor of free cells found by a route
     /// search (2-D only; see [`route`]) before falling back to lazy obstacle constraints.
     pub route_guide: bool,
+    /// Most lazy obstacle rounds one solve may take (`None`: until the time limit). A work
+    /// budget rather than a clock, so whether a spec plans within it is the same on an idle
+    /// and on a loaded machine.
+    pub max_lazy_rounds: Option<usize>,
 }
 
 impl MilpConfig {
@@ -154,6 +158,7 @@ impl MilpConfig {
             },
             bisection_tolerance: 0.01,
             route_guide: go2,
+            max_lazy_rounds: None,
         }
     }
 }
@@ -258,7 +263,10 @@ impl MilpPlanner {
         options: &PlanOptions,
         started: Instant,
     ) -> Result<Plan, PlanError> {
-        let config = self.config_for(scene);
+        let mut config = self.config_for(scene);
+        if options.max_iterations.is_some() {
+            config.max_lazy_rounds = options.max_iterations;
+        }
         let deadline = started + options.time_limit;
         let first = solve::solve_once(scene, formula, &config, options.margin, options.time_limit)
             .map_err(|e| with_elapsed(e.into(), started))?;

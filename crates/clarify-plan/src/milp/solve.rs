@@ -138,6 +138,16 @@ pub fn solve_once(
     let mut rounds = 0u32;
     loop {
         rounds += 1;
+        if config
+            .max_lazy_rounds
+            .is_some_and(|max| rounds as usize > max)
+        {
+            return Err(MilpError::TimedOut(format!(
+                "the budget of {} lazy rounds is spent ({} obstacles active)",
+                rounds - 1,
+                active.len()
+            )));
+        }
         let left = time_limit.saturating_sub(started.elapsed());
         if left.is_zero() {
             return Err(MilpError::TimedOut(format!(

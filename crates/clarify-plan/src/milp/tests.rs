@@ -280,3 +280,45 @@ fn site_at_propositions_ground_to_regions_inside_the_named_place() {
         }
     }
 }
+
+/// The floor with a wall across it (gap on the right): a route to room `a` must go round it.
+fn walled_floor() -> Scene {
+    let mut scene = floor();
+    scene.objects = vec![
+        square("a", "room", 0.5, 7.5, 2.5, 9.5),
+        square("wall", "wall", 0.0, 5.0, 8.5, 5.5),
+    ];
+    scene
+}
+
+#[test]
+fn the_lazy_round_budget_is_a_work_limit_not_a_clock() {
+    let scene = walled_floor();
+    let config = MilpConfig {
+        route_guide: false,
+        ..MilpConfig::for_scene(&scene)
+    };
+    let planner = MilpPlanner::with_config(config);
+    let spec = Spec::Stl(Formula::eventually(0.0, 30.0, at("a")));
+    let options = |rounds| PlanOptions {
+        time_limit: Duration::from_secs(30),
+        max_iterations: rounds,
+        ..PlanOptions::default()
+    };
+    let free = planner
+        .plan(&scene, &spec, &options(None))
+        .expect("the gap is 1.5 m wide");
+    let used = free.stats.iterations;
+    assert!(
+        used >= 2,
+        "the first solve ignores the wall, so a second round adds it"
+    );
+    let err = planner
+        .plan(&scene, &spec, &options(Some(used as usize - 1)))
+        .expect_err("one round short of what the spec needs");
+    assert!(err.to_string().contains("lazy rounds"), "{err}");
+    let enough = planner
+        .plan(&scene, &spec, &options(Some(used as usize)))
+        .expect("exactly the rounds it needs");
+    assert_eq!(positions(&enough), positions(&free));
+}

@@ -29,7 +29,9 @@ pub struct PlanOptions {
     /// Ask for the best margin instead of the first plan above `margin` (MILP: bisect on ρ_min;
     /// gradient: keep optimising all starts to the iteration limit).
     pub best_margin: bool,
-    /// Iteration cap per start (gradient: Adam steps); `None` means the planner's default.
+    /// Iteration cap per start (gradient: Adam steps; MILP: lazy obstacle rounds per solve);
+    /// `None` means the planner's default. Unlike the time limit it is a deterministic budget:
+    /// a plan found within it does not depend on how loaded the machine is.
     pub max_iterations: Option<usize>,
     /// Number of seeded starts (gradient multi-start); `None` means the planner's default.
     pub starts: Option<usize>,

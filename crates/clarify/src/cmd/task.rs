@@ -28,6 +28,10 @@ pub struct GenerateArgs {
     /// Seed.
     #[arg(long)]
     seed: u64,
+    /// Apply the benchmark's planner feasibility filter: the task `clarify bench` runs for this
+    /// domain, family and seed (it may move to a derived seed when the scene admits none).
+    #[arg(long)]
+    feasible: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -51,12 +55,16 @@ fn generate(args: GenerateArgs) -> CmdResult {
         .map(str::parse)
         .transpose()
         .map_err(|e| bad_input(anyhow::anyhow!("--family: {e}")))?;
-    let (task, _) = task::generate(domain, family, args.seed, &mut task::always_feasible).map_err(
-        |e| match e {
-            task::TaskError::Scene(_) | task::TaskError::Exhausted { .. } => internal(e),
-            task::TaskError::Template(_) => bad_input(e),
-        },
-    )?;
+    let task = if args.feasible {
+        clarify_bench::bench::feasible_task(domain, family, args.seed).map_err(internal)?
+    } else {
+        task::generate(domain, family, args.seed, &mut task::always_feasible)
+            .map_err(|e| match e {
+                task::TaskError::Scene(_) | task::TaskError::Exhausted { .. } => internal(e),
+                task::TaskError::Template(_) => bad_input(e),
+            })?
+            .0
+    };
     if args.json {
         print_json(&task_json(&task).map_err(internal)?);
     } else {

@@ -209,6 +209,7 @@ fn eval(a: EvalArgs) -> CmdResult {
             "formula_exact": num(report.formula_exact),
             "ted_spearman": num(report.ted_spearman),
             "pairs": report.pairs,
+            "first_error": report.first_error.iter().map(|(nt, share)| json!({"nonterminal": nt, "share": num(*share)})).collect::<Vec<_>>(),
         }));
     } else {
         println!(
@@ -221,6 +222,14 @@ fn eval(a: EvalArgs) -> CmdResult {
             report.ted_spearman,
             report.pairs
         );
+        let parts: Vec<String> = report
+            .first_error
+            .iter()
+            .map(|(nt, share)| format!("{nt} {:.1}%", 100.0 * share))
+            .collect();
+        if !parts.is_empty() {
+            println!("  first error at: {}", parts.join(", "));
+        }
     }
     Ok(())
 }
