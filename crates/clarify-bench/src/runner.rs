@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use clarify_scene::task::Task;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
@@ -79,9 +80,9 @@ pub struct RunDir {
 }
 
 impl RunDir {
-    /// Uses (and creates) `root` with `episodes/` and `journals/` inside.
+    /// Uses (and creates) `root` with `episodes/`, `journals/` and `tasks/` inside.
     pub fn create(root: &Path) -> Result<Self, BenchError> {
-        for sub in ["episodes", "journals"] {
+        for sub in ["episodes", "journals", "tasks"] {
             let p = root.join(sub);
             std::fs::create_dir_all(&p).map_err(|e| BenchError::Io(p.display().to_string(), e))?;
         }
@@ -117,6 +118,30 @@ impl RunDir {
         let tmp = path.with_extension("json.tmp");
         let text = serde_json::to_string_pretty(rec)
             .map_err(|e| BenchError::Internal(format!("serialising {}: {e}", rec.id)))?;
+        std::fs::write(&tmp, text).map_err(|e| BenchError::Io(tmp.display().to_string(), e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| BenchError::Io(path.display().to_string(), e))
+    }
+
+    fn task_path(&self, key: &str) -> PathBuf {
+        self.root.join("tasks").join(format!("{key}.json"))
+    }
+
+    /// The task an earlier run generated under `key` (`domain-family-seed`). A rerun or a
+    /// second process on the same folder reuses it instead of generating again, so every
+    /// method and every restart sees the same task, and a site task's planner filter runs once.
+    /// A file that no longer parses counts as absent.
+    pub fn stored_task(&self, key: &str) -> Option<Task> {
+        let text = std::fs::read_to_string(self.task_path(key)).ok()?;
+        serde_json::from_str(&text).ok()
+    }
+
+    /// Stores a generated task atomically; processes sharing the folder write under their own
+    /// temporary names.
+    pub fn store_task(&self, key: &str, task: &Task) -> Result<(), BenchError> {
+        let path = self.task_path(key);
+        let tmp = path.with_extension(format!("json.tmp{}", std::process::id()));
+        let text = serde_json::to_string(task)
+            .map_err(|e| BenchError::Internal(format!("serialising task {key}: {e}")))?;
         std::fs::write(&tmp, text).map_err(|e| BenchError::Io(tmp.display().to_string(), e))?;
         std::fs::rename(&tmp, &path).map_err(|e| BenchError::Io(path.display().to_string(), e))
     }

@@ -2,7 +2,7 @@
 //! and how well latent distance tracks formula similarity (tree-edit distance).
 
 use clarify_logic::Spec;
-use clarify_logic::grammar::{Grammar, Vocabulary};
+use clarify_logic::grammar::{Grammar, Rule, Vocabulary};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
@@ -24,10 +24,9 @@ pub struct EvalReport {
     pub ted_spearman: f64,
     /// Pairs used for the correlation.
     pub pairs: usize,
-    /// Where inexact reconstructions first go wrong: the non-terminal being rewritten at the
-    /// first differing position, with its share of the held-out formulas (tells bound errors
-    /// from slot or structure errors).
-    pub first_error: Vec<(String, f64)>,
+    /// Where inexact reconstructions first go wrong (tells bound errors from slot or
+    /// structure errors).
+    pub first_error: FirstErrors,
 }
 
 /// Whether a specification survives printing and parsing unchanged (the "parses" test).
@@ -63,36 +62,60 @@ pub fn evaluate(vae: &Vae, heldout: &[Vec<usize>], n: usize, seed: u64) -> EvalR
     }
 }
 
-/// For each non-terminal, the share of `seqs` whose greedy reconstruction first departs from
-/// the original at a production of that non-terminal, largest first.
-pub fn first_errors(vae: &Vae, seqs: &[Vec<usize>]) -> Vec<(String, f64)> {
+/// Where greedy reconstructions first depart from the original.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FirstErrors {
+    /// For each non-terminal, the share of formulas whose first wrong production rewrites it,
+    /// largest first.
+    pub by_nonterminal: Vec<(String, f64)>,
+    /// Where that first error is an interval bound (`Lo` or `Len`), the mean distance in time
+    /// steps between the decoded and the original value: 1 means off by one step of dt.
+    pub bound_offset_steps: Option<f64>,
+}
+
+/// Measures [`FirstErrors`] on `seqs`.
+pub fn first_errors(vae: &Vae, seqs: &[Vec<usize>]) -> FirstErrors {
     if seqs.is_empty() {
-        return Vec::new();
+        return FirstErrors::default();
     }
     let grammar = vae.grammar();
     let mu = vae.encode_tokens(seqs);
     let decoded = vae
         .decode_tokens(&mu, grammar.spec().slots)
         .unwrap_or_default();
+    let bound = |t: usize| match grammar.productions().get(t).map(|p| p.rule) {
+        Some(Rule::Lo(k) | Rule::Len(k)) => Some(k as f64),
+        _ => None,
+    };
     let mut counts = std::collections::BTreeMap::<&'static str, usize>::new();
+    let (mut offset, mut bounds) = (0.0, 0usize);
     for (want, got) in seqs.iter().zip(&decoded) {
         let at = want.iter().zip(got).position(|(a, b)| a != b);
         let token = match at {
-            Some(i) => Some(want[i]),
+            Some(i) => {
+                if let (Some(a), Some(b)) = (bound(want[i]), bound(got[i])) {
+                    offset += (a - b).abs();
+                    bounds += 1;
+                }
+                Some(want[i])
+            }
             // One is a prefix of the other: the shorter one ended (or padded) early.
             None if want.len() != got.len() => want.get(got.len()).or(got.get(want.len())).copied(),
             None => None,
         };
-        if let Some(t) = token.and_then(|t| grammar.productions().get(t)) {
-            *counts.entry(t.lhs.name()).or_default() += 1;
+        if let Some(p) = token.and_then(|t| grammar.productions().get(t)) {
+            *counts.entry(p.lhs.name()).or_default() += 1;
         }
     }
-    let mut out: Vec<(String, f64)> = counts
+    let mut by_nonterminal: Vec<(String, f64)> = counts
         .into_iter()
         .map(|(k, c)| (k.to_string(), c as f64 / seqs.len() as f64))
         .collect();
-    out.sort_by(|a, b| b.1.total_cmp(&a.1));
-    out
+    by_nonterminal.sort_by(|a, b| b.1.total_cmp(&a.1));
+    FirstErrors {
+        by_nonterminal,
+        bound_offset_steps: (bounds > 0).then(|| offset / bounds as f64),
+    }
 }
 
 /// Spearman correlation between latent and tree-edit distances over random pairs.

@@ -3,7 +3,7 @@
 use serde_json::Value;
 
 mod common;
-use common::clarify;
+use common::{clarify, parse_json};
 
 #[test]
 fn demo_json_follows_the_command_line_contract() {
@@ -187,4 +187,48 @@ fn bench_rejects_a_bad_shard_with_exit_2() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn a_rerun_reuses_the_task_the_first_run_stored() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = || {
+        let out = clarify()
+            .args([
+                "bench",
+                "--domain",
+                "panda",
+                "--episodes",
+                "1",
+                "--budget",
+                "2",
+                "--methods",
+                "lm",
+                "--json",
+                "--out",
+            ])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run();
+    let task_file = dir.path().join("tasks").join("panda-single-0.json");
+    let mut task: Value = parse_json(&std::fs::read(&task_file).unwrap());
+    // Mark the stored task, drop the record, and run again: the new record must come from the
+    // marked file, not from a fresh generation.
+    task["seed"] = 424_242.into();
+    std::fs::write(&task_file, task.to_string()).unwrap();
+    let record = dir
+        .path()
+        .join("episodes")
+        .join("panda-single-0-lm-approval.json");
+    std::fs::remove_file(&record).unwrap();
+    run();
+    let rec: Value = parse_json(&std::fs::read(&record).unwrap());
+    assert_eq!(rec["seed"], 424_242);
 }

@@ -53,6 +53,18 @@ fn train_then_eval_a_tiny_city_model_reports_the_contract_fields() {
     assert_eq!(eval["validity"], 1.0);
     let exact = eval["token_exact"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&exact));
+    // Every formula not reconstructed exactly has exactly one first error.
+    let first: f64 = eval["first_error"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["share"].as_f64().unwrap())
+        .sum();
+    let formula_exact = eval["formula_exact"].as_f64().unwrap();
+    assert!(
+        (first + formula_exact - 1.0).abs() < 1e-9,
+        "first errors {first} + exact {formula_exact}"
+    );
 
     // The same checkpoint against another domain's grammar is refused with a clear message.
     clarify()

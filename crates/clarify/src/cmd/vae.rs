@@ -209,7 +209,8 @@ fn eval(a: EvalArgs) -> CmdResult {
             "formula_exact": num(report.formula_exact),
             "ted_spearman": num(report.ted_spearman),
             "pairs": report.pairs,
-            "first_error": report.first_error.iter().map(|(nt, share)| json!({"nonterminal": nt, "share": num(*share)})).collect::<Vec<_>>(),
+            "first_error": report.first_error.by_nonterminal.iter().map(|(nt, share)| json!({"nonterminal": nt, "share": num(*share)})).collect::<Vec<_>>(),
+            "bound_offset_steps": report.first_error.bound_offset_steps.map(num),
         }));
     } else {
         println!(
@@ -224,11 +225,17 @@ fn eval(a: EvalArgs) -> CmdResult {
         );
         let parts: Vec<String> = report
             .first_error
+            .by_nonterminal
             .iter()
             .map(|(nt, share)| format!("{nt} {:.1}%", 100.0 * share))
             .collect();
         if !parts.is_empty() {
-            println!("  first error at: {}", parts.join(", "));
+            let offset = report
+                .first_error
+                .bound_offset_steps
+                .map(|o| format!(" (a wrong bound is off by {o:.1} steps on average)"))
+                .unwrap_or_default();
+            println!("  first error at: {}{offset}", parts.join(", "));
         }
     }
     Ok(())
