@@ -62,7 +62,9 @@ pub fn parse_domain(name: &str) -> Result<Domain, BenchError> {
 const FEASIBILITY_TRIES: usize = 12;
 
 /// A benchmark task with the planner's feasibility filter applied (paper §V-B): a cheap
-/// travel-time check first, then the domain's planner with a short time limit.
+/// travel-time check first, then the domain's planner within a work budget (CPU time on this
+/// thread, and lazy rounds on the sites) rather than a wall-clock limit, so the same seed
+/// gives the same task on an idle and on a loaded machine.
 pub fn feasible_task(
     domain: Domain,
     family: Option<Family>,
@@ -85,7 +87,9 @@ pub fn feasible_task(
                 return false;
             }
             tries += 1;
-            planner.plan(scene, spec, &options).is_ok()
+            let before = ThreadClock::now();
+            let planned = planner.plan(scene, spec, &options).is_ok();
+            planned && before.elapsed() <= FEASIBILITY_CPU
         };
         match generate(domain, family, seed_k, &mut feasible) {
             Ok((t, _)) => return Ok(t),
@@ -95,14 +99,64 @@ pub fn feasible_task(
     Err(BenchError::Episode(last))
 }
 
-/// The feasibility filter's planner time limit: only a safety net. What decides is the work
-/// budget below, so load on the machine does not decide which task a seed gives.
-const FEASIBILITY_SECONDS: u64 = 40;
+/// The feasibility filter's wall-clock limit: only a safety net for a badly overloaded
+/// machine. What decides is the work budget below, so the load on the machine does not decide
+/// which task a seed gives.
+const FEASIBILITY_SECONDS: u64 = 60;
 
-/// The site filter's work budget: MILP lazy obstacle rounds per solve. A spec that needs more
-/// is one the episode's planner could only meet near its time limit, so it is passed over the
-/// same way on an idle and on a loaded machine.
+/// The filter's budget: the planner's CPU time on this thread (CBC runs on the calling thread).
+/// Below the episodes' 20 s limit, so an accepted task is one the episode planner can plan.
+const FEASIBILITY_CPU: std::time::Duration = std::time::Duration::from_secs(15);
+
+/// The site filter's work budget in MILP lazy obstacle rounds per solve: a spec that needs
+/// more is passed over whatever the clocks say.
 const FEASIBILITY_LAZY_ROUNDS: usize = 4;
+
+/// CPU time consumed by the calling thread since `now()`; unlike wall time it does not grow
+/// while other processes hold the cores. Falls back to wall time where the OS has no
+/// per-thread clock.
+struct ThreadClock {
+    cpu: Option<std::time::Duration>,
+    wall: std::time::Instant,
+}
+
+impl ThreadClock {
+    fn now() -> Self {
+        ThreadClock {
+            cpu: thread_cpu_time(),
+            wall: std::time::Instant::now(),
+        }
+    }
+
+    fn elapsed(&self) -> std::time::Duration {
+        match (self.cpu, thread_cpu_time()) {
+            (Some(a), Some(b)) => b.saturating_sub(a),
+            _ => self.wall.elapsed(),
+        }
+    }
+}
+
+#[cfg(unix)]
+fn thread_cpu_time() -> Option<std::time::Duration> {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec for the duration of the call, and
+    // CLOCK_THREAD_CPUTIME_ID is a clock every supported unix provides.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    (rc == 0).then(|| {
+        std::time::Duration::new(
+            u64::try_from(ts.tv_sec).unwrap_or(0),
+            u32::try_from(ts.tv_nsec).unwrap_or(0),
+        )
+    })
+}
+
+#[cfg(not(unix))]
+fn thread_cpu_time() -> Option<std::time::Duration> {
+    None
+}
 
 /// Derived seeds tried when a seed yields no plannable task.
 const SEED_RETRIES: u64 = 4;
@@ -190,4 +244,28 @@ pub fn run_bench(
         write_report(d.root(), &summaries)?;
     }
     Ok((records, summaries))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_filter_clock_counts_work_not_waiting() {
+        let clock = ThreadClock::now();
+        std::thread::sleep(std::time::Duration::from_millis(60));
+        if thread_cpu_time().is_some() {
+            assert!(
+                clock.elapsed() < std::time::Duration::from_millis(30),
+                "a sleeping thread spent {:?} of CPU",
+                clock.elapsed()
+            );
+        }
+        let busy = ThreadClock::now();
+        let mut x = 0u64;
+        while busy.wall.elapsed() < std::time::Duration::from_millis(30) {
+            x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
+        }
+        assert!(busy.elapsed() > std::time::Duration::ZERO);
+    }
 }
