@@ -210,10 +210,7 @@ where
     std::thread::scope(|scope| {
         for _ in 0..workers.max(1) {
             scope.spawn(|| {
-                loop {
-                    let Some(&i) = order.get(next.fetch_add(1, Ordering::SeqCst)) else {
-                        break;
-                    };
+                while let Some(&i) = order.get(next.fetch_add(1, Ordering::SeqCst)) {
                     let task = mine[i];
                     let id = task.id();
                     let rec = match dir.and_then(|d| d.finished(&id)) {
