@@ -195,19 +195,19 @@ pub fn run_bench(
         };
         cell.get_or_init(|| {
             let key = format!("{}-{}-{}", t.domain, t.family, t.seed);
-            if let Some(task) = dir.as_ref().and_then(|d| d.stored_task(&key)) {
-                return Ok(task);
+            if let Some(stored) = dir.as_ref().and_then(|d| d.stored_task(&key)) {
+                return stored;
             }
             let domain = parse_domain(&t.domain).map_err(|e| e.to_string())?;
             let family: Family = t
                 .family
                 .parse()
                 .map_err(|e: clarify_logic::templates::TemplateError| e.to_string())?;
-            let task = feasible_task(domain, Some(family), t.seed).map_err(|e| e.to_string())?;
+            let outcome = feasible_task(domain, Some(family), t.seed).map_err(|e| e.to_string());
             if let Some(d) = &dir {
-                d.store_task(&key, &task).map_err(|e| e.to_string())?;
+                d.store_task(&key, &outcome).map_err(|e| e.to_string())?;
             }
-            Ok(task)
+            outcome
         })
         .clone()
     };

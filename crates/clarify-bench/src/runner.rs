@@ -126,22 +126,35 @@ impl RunDir {
         self.root.join("tasks").join(format!("{key}.json"))
     }
 
-    /// The task an earlier run generated under `key` (`domain-family-seed`). A rerun or a
-    /// second process on the same folder reuses it instead of generating again, so every
-    /// method and every restart sees the same task, and a site task's planner filter runs once.
-    /// A file that no longer parses counts as absent.
-    pub fn stored_task(&self, key: &str) -> Option<Task> {
-        let text = std::fs::read_to_string(self.task_path(key)).ok()?;
-        serde_json::from_str(&text).ok()
+    fn no_task_path(&self, key: &str) -> PathBuf {
+        self.root.join("tasks").join(format!("{key}.none"))
     }
 
-    /// Stores a generated task atomically; processes sharing the folder write under their own
-    /// temporary names.
-    pub fn store_task(&self, key: &str, task: &Task) -> Result<(), BenchError> {
-        let path = self.task_path(key);
-        let tmp = path.with_extension(format!("json.tmp{}", std::process::id()));
-        let text = serde_json::to_string(task)
-            .map_err(|e| BenchError::Internal(format!("serialising task {key}: {e}")))?;
+    /// What an earlier run's generation gave under `key` (`domain-family-seed`): the task, or
+    /// why the seed has none. A rerun or a second process on the same folder reuses it instead
+    /// of generating again, so every method and every restart sees the same task, and a site
+    /// seed's planner filter (seconds, or many minutes for a seed with no task) runs once.
+    /// A file that no longer parses counts as absent.
+    pub fn stored_task(&self, key: &str) -> Option<Result<Task, String>> {
+        if let Ok(why) = std::fs::read_to_string(self.no_task_path(key)) {
+            return Some(Err(why));
+        }
+        let text = std::fs::read_to_string(self.task_path(key)).ok()?;
+        serde_json::from_str(&text).ok().map(Ok)
+    }
+
+    /// Stores a generation's outcome atomically; processes sharing the folder write under
+    /// their own temporary names.
+    pub fn store_task(&self, key: &str, outcome: &Result<Task, String>) -> Result<(), BenchError> {
+        let (path, text) = match outcome {
+            Ok(task) => (
+                self.task_path(key),
+                serde_json::to_string(task)
+                    .map_err(|e| BenchError::Internal(format!("serialising task {key}: {e}")))?,
+            ),
+            Err(why) => (self.no_task_path(key), why.clone()),
+        };
+        let tmp = path.with_extension(format!("tmp{}", std::process::id()));
         std::fs::write(&tmp, text).map_err(|e| BenchError::Io(tmp.display().to_string(), e))?;
         std::fs::rename(&tmp, &path).map_err(|e| BenchError::Io(path.display().to_string(), e))
     }
@@ -313,6 +326,31 @@ mod tests {
     use super::*;
     use crate::record::{Exchange, StageTimes};
     use std::sync::atomic::AtomicUsize;
+
+    #[test]
+    fn a_stored_task_and_a_seed_without_one_both_come_back() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = RunDir::create(tmp.path()).unwrap();
+        let (task, _) = clarify_scene::task::generate(
+            clarify_scene::Domain::Panda,
+            Some(clarify_logic::templates::Family::Single),
+            0,
+            &mut clarify_scene::task::always_feasible,
+        )
+        .unwrap();
+        assert!(dir.stored_task("panda-single-0").is_none());
+        dir.store_task("panda-single-0", &Ok(task.clone())).unwrap();
+        assert_eq!(dir.stored_task("panda-single-0"), Some(Ok(task)));
+        // A seed whose generation found nothing is remembered too: finding that out again
+        // costs the planner filter every one of its tries.
+        let why = "no school task for seed 95 after 200 attempts".to_string();
+        dir.store_task("school-partial-95", &Err(why.clone()))
+            .unwrap();
+        assert_eq!(dir.stored_task("school-partial-95"), Some(Err(why)));
+        // A damaged file is as good as none: the run generates the task again.
+        std::fs::write(tmp.path().join("tasks").join("panda-multi-1.json"), "{").unwrap();
+        assert!(dir.stored_task("panda-multi-1").is_none());
+    }
 
     fn fake_record(t: &EpisodeTask) -> EpisodeRecord {
         EpisodeRecord {
