@@ -146,6 +146,13 @@ pub struct EpisodeRecord {
 }
 
 impl EpisodeRecord {
+    /// Whether the episode had a task at all: a seed whose generation found no feasible task
+    /// leaves a record with no ground truth, which is no episode of any method and counts in
+    /// no success rate.
+    pub fn had_task(&self) -> bool {
+        !self.truth.is_empty()
+    }
+
     /// A record of an episode that has produced nothing yet (no success, no rounds), to be
     /// filled in with its outcome or its error.
     pub fn unfinished(

@@ -41,6 +41,9 @@ pub struct MethodSummary {
     pub gp_s: f64,
     /// Mean seconds per episode planning.
     pub plan_s: f64,
+    /// Seeds of the list left out because their generation found no feasible task.
+    #[serde(default)]
+    pub no_task: usize,
 }
 
 /// All summaries of one domain.
@@ -73,7 +76,11 @@ pub fn summarise(records: &[EpisodeRecord]) -> Vec<DomainSummary> {
         .collect()
 }
 
-fn summarise_group(group: &[&EpisodeRecord]) -> MethodSummary {
+fn summarise_group(all: &[&EpisodeRecord]) -> MethodSummary {
+    let group: Vec<&EpisodeRecord> = all.iter().copied().filter(|r| r.had_task()).collect();
+    let no_task = all.len() - group.len();
+    // A group always has a record; if none had a task, the shape of the summary stays.
+    let first = all[0];
     let col = |f: &dyn Fn(&EpisodeRecord) -> f64| group.iter().map(|r| f(r)).collect::<Vec<_>>();
     let success = MeanSe::of(&col(&|r| if r.success { 1.0 } else { 0.0 }));
     let rounds = MeanSe::of(&col(&|r| r.rounds as f64));
@@ -84,8 +91,8 @@ fn summarise_group(group: &[&EpisodeRecord]) -> MethodSummary {
         .map(|r| r.overhead_ms_per_round)
         .collect();
     MethodSummary {
-        method: group[0].method,
-        stop: group[0].stop,
+        method: first.method,
+        stop: first.stop,
         episodes: group.len(),
         success_rate: success.mean,
         success_se: success.se,
@@ -97,6 +104,7 @@ fn summarise_group(group: &[&EpisodeRecord]) -> MethodSummary {
         vae_s: mean(col(&|r| r.times.vae_s)),
         gp_s: mean(col(&|r| r.times.gp_s)),
         plan_s: mean(col(&|r| r.times.plan_s)),
+        no_task,
     }
 }
 
@@ -161,6 +169,21 @@ pub fn markdown(summaries: &[DomainSummary]) -> String {
             );
         }
         md.push('\n');
+    }
+    let without: Vec<String> = summaries
+        .iter()
+        .filter_map(|d| {
+            let n = d.results.iter().map(|s| s.no_task).max().unwrap_or(0);
+            (n > 0).then(|| format!("{} {n}", d.domain))
+        })
+        .collect();
+    if !without.is_empty() {
+        let _ = writeln!(
+            md,
+            "Seeds left out because their generation found no feasible task (on the seed and its \
+             derived seeds): {}.\n",
+            without.join(", ")
+        );
     }
     ablation_markdown(summaries, &mut md);
     cost_markdown(summaries, &mut md);

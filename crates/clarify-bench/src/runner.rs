@@ -520,6 +520,43 @@ mod tests {
     }
 
     #[test]
+    fn a_seed_without_a_task_counts_in_no_success_rate() {
+        let mut recs: Vec<EpisodeRecord> = tasks().iter().map(fake_record).collect();
+        let before = crate::report::summarise(&recs);
+        // One more panda seed whose generation found nothing, for every method.
+        for m in Method::ALL {
+            recs.push(EpisodeRecord {
+                error: Some("task generation: no panda task for seed 99".into()),
+                ..EpisodeRecord::unfinished(
+                    "panda",
+                    "single",
+                    99,
+                    m,
+                    StopMode::Approval,
+                    String::new(),
+                )
+            });
+        }
+        let after = crate::report::summarise(&recs);
+        let panda = |s: &[crate::report::DomainSummary]| {
+            s.iter()
+                .find(|d| d.domain == "panda")
+                .unwrap()
+                .results
+                .clone()
+        };
+        for (a, b) in panda(&before).iter().zip(&panda(&after)) {
+            assert_eq!(a.episodes, b.episodes);
+            assert_eq!(a.success_rate, b.success_rate);
+            assert_eq!(b.no_task, 1);
+        }
+        assert!(
+            crate::report::markdown(&after)
+                .contains("no feasible task (on the seed and its derived seeds): panda 1")
+        );
+    }
+
+    #[test]
     fn report_has_table_rows_for_each_domain() {
         let recs: Vec<EpisodeRecord> = tasks().iter().map(fake_record).collect();
         let s = crate::report::summarise(&recs);
