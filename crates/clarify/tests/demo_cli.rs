@@ -3,7 +3,7 @@
 use serde_json::Value;
 
 mod common;
-use common::{clarify, parse_json};
+use common::{clarify, parse_json, stdout_of};
 
 #[test]
 fn demo_json_follows_the_command_line_contract() {
@@ -192,29 +192,22 @@ fn bench_rejects_a_bad_shard_with_exit_2() {
 #[test]
 fn a_rerun_reuses_the_task_the_first_run_stored() {
     let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().expect("a UTF-8 temporary path");
     let run = || {
-        let out = clarify()
-            .args([
-                "bench",
-                "--domain",
-                "panda",
-                "--episodes",
-                "1",
-                "--budget",
-                "2",
-                "--methods",
-                "lm",
-                "--json",
-                "--out",
-            ])
-            .arg(dir.path())
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        stdout_of(&[
+            "bench",
+            "--domain",
+            "panda",
+            "--episodes",
+            "1",
+            "--budget",
+            "2",
+            "--methods",
+            "lm",
+            "--json",
+            "--out",
+            out,
+        ])
     };
     run();
     let task_file = dir.path().join("tasks").join("panda-single-0.json");
