@@ -63,8 +63,9 @@ const FEASIBILITY_TRIES: usize = 12;
 
 /// A benchmark task with the planner's feasibility filter applied (paper §V-B): a cheap
 /// travel-time check first, then the domain's planner within a work budget (CPU time on this
-/// thread, and lazy rounds on the sites) rather than a wall-clock limit, so the same seed
-/// gives the same task on an idle and on a loaded machine.
+/// thread, and lazy rounds on the sites) rather than a wall-clock limit, so the machine's
+/// load does not decide which task a seed gives. (A spec at the very edge of the budget can
+/// still go either way: the MILP route guide starts from a CPU-capped CBC relaxation.)
 pub fn feasible_task(
     domain: Domain,
     family: Option<Family>,

@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::codec::Vae;
-use crate::train::reconstruction;
+use crate::train::{greedy_reconstructions, reconstruction_of};
 
 /// What `clarify vae eval` reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,9 +48,10 @@ pub fn evaluate(vae: &Vae, heldout: &[Vec<usize>], n: usize, seed: u64) -> EvalR
         .filter(|t| grammar.decode(t, &vocab).is_ok_and(|s| reparses(&s)))
         .count();
     let held = &heldout[..heldout.len().min(n)];
-    let rec = reconstruction(vae, held);
+    let decoded = greedy_reconstructions(vae, held);
+    let rec = reconstruction_of(held, &decoded);
+    let first_error = first_errors(grammar, held, &decoded);
     let (ted_spearman, pairs) = latent_ted_correlation(vae, held, 2000, seed);
-    let first_error = first_errors(vae, held);
     EvalReport {
         n,
         validity: valid as f64 / n.max(1) as f64,
@@ -73,23 +74,18 @@ pub struct FirstErrors {
     pub bound_offset_steps: Option<f64>,
 }
 
-/// Measures [`FirstErrors`] on `seqs`.
-pub fn first_errors(vae: &Vae, seqs: &[Vec<usize>]) -> FirstErrors {
+/// Measures [`FirstErrors`] of the reconstructions `decoded` of `seqs`.
+pub fn first_errors(grammar: &Grammar, seqs: &[Vec<usize>], decoded: &[Vec<usize>]) -> FirstErrors {
     if seqs.is_empty() {
         return FirstErrors::default();
     }
-    let grammar = vae.grammar();
-    let mu = vae.encode_tokens(seqs);
-    let decoded = vae
-        .decode_tokens(&mu, grammar.spec().slots)
-        .unwrap_or_default();
     let bound = |t: usize| match grammar.productions().get(t).map(|p| p.rule) {
         Some(Rule::Lo(k) | Rule::Len(k)) => Some(k as f64),
         _ => None,
     };
     let mut counts = std::collections::BTreeMap::<&'static str, usize>::new();
     let (mut offset, mut bounds) = (0.0, 0usize);
-    for (want, got) in seqs.iter().zip(&decoded) {
+    for (want, got) in seqs.iter().zip(decoded) {
         let at = want.iter().zip(got).position(|(a, b)| a != b);
         let token = match at {
             Some(i) => {

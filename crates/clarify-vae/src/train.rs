@@ -118,17 +118,29 @@ pub struct Reconstruction {
 
 /// Measures greedy reconstruction on `seqs`.
 pub fn reconstruction(vae: &Vae, seqs: &[Vec<usize>]) -> Reconstruction {
+    reconstruction_of(seqs, &greedy_reconstructions(vae, seqs))
+}
+
+/// Each of `seqs` encoded to z = μ and decoded back greedily (empty where decoding failed).
+pub fn greedy_reconstructions(vae: &Vae, seqs: &[Vec<usize>]) -> Vec<Vec<usize>> {
+    if seqs.is_empty() {
+        return Vec::new();
+    }
+    let mu = vae.encode_tokens(seqs);
+    vae.decode_tokens(&mu, vae.grammar().spec().slots)
+        .unwrap_or_default()
+}
+
+/// Scores `decoded` against the original `seqs`, pairwise.
+pub fn reconstruction_of(seqs: &[Vec<usize>], decoded: &[Vec<usize>]) -> Reconstruction {
     if seqs.is_empty() {
         return Reconstruction {
             token_exact: 0.0,
             formula_exact: 0.0,
         };
     }
-    let mu = vae.encode_tokens(seqs);
-    let slots = vae.grammar().spec().slots;
-    let decoded = vae.decode_tokens(&mu, slots).unwrap_or_default();
     let (mut tok, mut exact) = (0.0, 0usize);
-    for (want, got) in seqs.iter().zip(&decoded) {
+    for (want, got) in seqs.iter().zip(decoded) {
         let n = want.len().max(got.len()).max(1);
         let same = want.iter().zip(got).filter(|(a, b)| a == b).count();
         tok += same as f64 / n as f64;
