@@ -117,9 +117,9 @@ pub struct MilpConfig {
     /// Plan around the hard obstacles through a corridor of free cells found by a route
     /// search (2-D only; see [`route`]) before falling back to lazy obstacle constraints.
     pub route_guide: bool,
-    /// Most lazy obstacle rounds one solve may take (`None`: until the time limit). A work
-    /// budget rather than a clock, so whether a spec plans within it is the same on an idle
-    /// and on a loaded machine.
+    /// Most lazy obstacle rounds one solve may take, counting a retry without the deadline
+    /// slack as a round (`None`: until the time limit). A work budget rather than a clock, so
+    /// whether a spec plans within it is the same on an idle and on a loaded machine.
     pub max_lazy_rounds: Option<usize>,
 }
 
