@@ -51,6 +51,12 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Piped into `head` and the like, a command should end quietly when the reader goes away,
+    // as other unix tools do, not panic in `println!`. The server keeps Rust's default (its
+    // socket writes report a closed peer as an error instead).
+    if !matches!(cli.command, Command::Serve(_)) {
+        quiet_on_closed_pipe();
+    }
     let result = match cli.command {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Ask(a) => cmd::ask::run(a),
@@ -69,3 +75,17 @@ fn main() -> ExitCode {
         Err(failure) => failure.report(),
     }
 }
+
+/// Restores the default SIGPIPE action (terminate) that the Rust runtime replaces with
+/// "ignore", so a write to a closed pipe ends the process instead of panicking.
+#[cfg(unix)]
+fn quiet_on_closed_pipe() {
+    // SAFETY: called once at start-up, before any thread is spawned; SIG_DFL is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn quiet_on_closed_pipe() {}
