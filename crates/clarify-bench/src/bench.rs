@@ -162,8 +162,8 @@ fn thread_cpu_time() -> Option<std::time::Duration> {
 /// Derived seeds tried when a seed yields no plannable task.
 const SEED_RETRIES: u64 = 4;
 
-/// Generated tasks by (domain, family, seed), shared by the methods that run on them.
-type TaskCache = BTreeMap<(String, String, u64), Arc<OnceLock<Result<Task, String>>>>;
+/// Generated tasks by task key (`EpisodeTask::task_key`), shared by the methods that run on them.
+type TaskCache = BTreeMap<String, Arc<OnceLock<Result<Task, String>>>>;
 
 /// Runs the benchmark and, with an output folder, writes the report there.
 pub fn run_bench(
@@ -187,15 +187,14 @@ pub fn run_bench(
     };
     let cache: std::sync::Mutex<TaskCache> = std::sync::Mutex::new(BTreeMap::new());
     let task_for = |t: &crate::runner::EpisodeTask| -> Result<Task, String> {
-        let key = (t.domain.clone(), t.family.clone(), t.seed);
+        let key = t.task_key();
         // One generation per key even when two workers ask at once: the planner filter has a
         // time limit, so two racing generations could disagree under load.
         let cell = match cache.lock() {
-            Ok(mut c) => c.entry(key).or_default().clone(),
+            Ok(mut c) => c.entry(key.clone()).or_default().clone(),
             Err(_) => return Err("the task cache was poisoned".into()),
         };
         cell.get_or_init(|| {
-            let key = format!("{}-{}-{}", t.domain, t.family, t.seed);
             if let Some(stored) = dir.as_ref().and_then(|d| d.stored_task(&key)) {
                 return stored;
             }

@@ -39,6 +39,12 @@ impl EpisodeTask {
             self.stop,
         )
     }
+
+    /// The key of the task it runs on (`domain-family-seed`), shared by every method and
+    /// stopping mode of that seed.
+    pub fn task_key(&self) -> String {
+        format!("{}-{}-{}", self.domain, self.family, self.seed)
+    }
 }
 
 /// The four template families, in the order tasks cycle through them.
@@ -114,12 +120,9 @@ impl RunDir {
     /// Stores a finished record atomically (write then rename), so a crash never leaves half
     /// a record that would be mistaken for a finished episode.
     pub fn store(&self, rec: &EpisodeRecord) -> Result<(), BenchError> {
-        let path = self.record_path(&rec.id);
-        let tmp = path.with_extension("json.tmp");
         let text = serde_json::to_string_pretty(rec)
             .map_err(|e| BenchError::Internal(format!("serialising {}: {e}", rec.id)))?;
-        std::fs::write(&tmp, text).map_err(|e| BenchError::Io(tmp.display().to_string(), e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| BenchError::Io(path.display().to_string(), e))
+        write_atomically(&self.record_path(&rec.id), &text)
     }
 
     fn task_path(&self, key: &str) -> PathBuf {
@@ -143,8 +146,7 @@ impl RunDir {
         serde_json::from_str(&text).ok().map(Ok)
     }
 
-    /// Stores a generation's outcome atomically; processes sharing the folder write under
-    /// their own temporary names.
+    /// Stores a generation's outcome atomically.
     pub fn store_task(&self, key: &str, outcome: &Result<Task, String>) -> Result<(), BenchError> {
         let (path, text) = match outcome {
             Ok(task) => (
@@ -154,15 +156,22 @@ impl RunDir {
             ),
             Err(why) => (self.no_task_path(key), why.clone()),
         };
-        let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-        std::fs::write(&tmp, text).map_err(|e| BenchError::Io(tmp.display().to_string(), e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| BenchError::Io(path.display().to_string(), e))
+        write_atomically(&path, &text)
     }
 
     /// Every finished record in the folder.
     pub fn all_records(&self) -> Result<Vec<EpisodeRecord>, BenchError> {
         read_records(&self.root.join("episodes"))
     }
+}
+
+/// Writes `text` to `path` through a temporary file and a rename, so a crash never leaves half
+/// a file that would be read as finished. The temporary name carries the process id: processes
+/// sharing a run folder never write the same temporary file.
+fn write_atomically(path: &Path, text: &str) -> Result<(), BenchError> {
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    std::fs::write(&tmp, text).map_err(|e| BenchError::Io(tmp.display().to_string(), e))?;
+    std::fs::rename(&tmp, path).map_err(|e| BenchError::Io(path.display().to_string(), e))
 }
 
 /// Reads every `*.json` record in `dir`, sorted by id.
