@@ -7,6 +7,9 @@ use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
 use crate::codec::Vae;
+use crate::encoder::{Batch, encoder_forward};
+use crate::model::Tables;
+use crate::objective::kl_term;
 use crate::train::{greedy_reconstructions, reconstruction_of};
 
 /// What `clarify vae eval` reports.
@@ -27,6 +30,10 @@ pub struct EvalReport {
     /// Where inexact reconstructions first go wrong (tells bound errors from slot or
     /// structure errors).
     pub first_error: FirstErrors,
+    /// Held-out KL(q(z|x) ‖ N(0, I)) per latent dimension in nats: how much each dimension
+    /// carries, so a dimension pinned at the free-bits floor (capacity-bound) or near zero
+    /// (collapsed) shows.
+    pub kl_per_dim: Vec<f64>,
 }
 
 /// Whether a specification survives printing and parsing unchanged (the "parses" test).
@@ -52,6 +59,7 @@ pub fn evaluate(vae: &Vae, heldout: &[Vec<usize>], n: usize, seed: u64) -> EvalR
     let rec = reconstruction_of(held, &decoded);
     let first_error = first_errors(grammar, held, &decoded);
     let (ted_spearman, pairs) = latent_ted_correlation(vae, held, 2000, seed);
+    let kl_per_dim = kl_per_dimension(vae, held);
     EvalReport {
         n,
         validity: valid as f64 / n.max(1) as f64,
@@ -60,7 +68,25 @@ pub fn evaluate(vae: &Vae, heldout: &[Vec<usize>], n: usize, seed: u64) -> EvalR
         ted_spearman,
         pairs,
         first_error,
+        kl_per_dim,
     }
+}
+
+/// The mean KL of the posterior from the prior per latent dimension over `seqs`, in nats.
+pub fn kl_per_dimension(vae: &Vae, seqs: &[Vec<usize>]) -> Vec<f64> {
+    let d = vae.dim();
+    let mut kl = vec![0.0_f64; d];
+    let tables = Tables::new(vae.grammar());
+    for chunk in seqs.chunks(64) {
+        let refs: Vec<&[usize]> = chunk.iter().map(Vec::as_slice).collect();
+        let batch = Batch::new(&refs, tables.pad);
+        let (posterior, _) = encoder_forward(vae.weights(), &batch);
+        for (i, (&m, &l)) in posterior.mu.iter().zip(&posterior.logvar).enumerate() {
+            kl[i % d] += f64::from(kl_term(m, l));
+        }
+    }
+    kl.iter_mut().for_each(|k| *k /= seqs.len().max(1) as f64);
+    kl
 }
 
 /// Where greedy reconstructions first depart from the original.
@@ -303,6 +329,34 @@ mod tests {
         assert_eq!(tree_edit_distance(&tree(&a), &tree(&c)), 1);
         assert_eq!(tree_edit_distance(&tree(&a), &tree(&d)), 3);
         assert_eq!(tree_edit_distance(&tree(&d), &tree(&a)), 3);
+    }
+
+    #[test]
+    fn kl_per_dimension_reads_the_posterior_heads() {
+        let grammar = Grammar::ltl_city();
+        let mut vae = Vae::new(crate::model::ModelConfig::tiny(64), grammar.clone(), 3);
+        // With zero heads every posterior is the prior, except where a bias moves it.
+        vae.weights.mu.0.clear();
+        vae.weights.logvar.0.clear();
+        vae.weights.mu.1.clear();
+        vae.weights.logvar.1.clear();
+        vae.weights.mu.1.data[0] = 2.0;
+        vae.weights.logvar.1.data[1] = -2.0;
+        let v = Vocabulary::synthetic(Logic::Ltl, 4);
+        let seqs = vec![
+            grammar
+                .encode_ltl(&Ltl::finally(Ltl::prop("slot_0")), &v)
+                .unwrap(),
+            grammar
+                .encode_ltl(&Ltl::globally(Ltl::prop("slot_1")), &v)
+                .unwrap(),
+        ];
+        let kl = kl_per_dimension(&vae, &seqs);
+        assert_eq!(kl.len(), 16);
+        assert!((kl[0] - 2.0).abs() < 1e-6, "{kl:?}");
+        let expected = 0.5 * ((-2.0_f64).exp() - 1.0 + 2.0);
+        assert!((kl[1] - expected).abs() < 1e-6, "{kl:?}");
+        assert!(kl[2..].iter().all(|k| k.abs() < 1e-9), "{kl:?}");
     }
 
     #[test]

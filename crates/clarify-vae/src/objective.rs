@@ -38,7 +38,8 @@ pub struct StepStats {
     pub token_accuracy: f64,
 }
 
-fn kl_term(mu: f32, logvar: f32) -> f32 {
+/// KL(N(μ, σ²) ‖ N(0, 1)) of one latent coordinate, in nats.
+pub(crate) fn kl_term(mu: f32, logvar: f32) -> f32 {
     0.5 * (mu * mu + logvar.exp() - 1.0 - logvar)
 }
 

@@ -61,6 +61,9 @@ fn train_then_eval_a_tiny_city_model_reports_the_contract_fields() {
         .map(|e| e["share"].as_f64().unwrap())
         .sum();
     let formula_exact = eval["formula_exact"].as_f64().unwrap();
+    let kl = eval["kl_per_dim"].as_array().unwrap();
+    assert_eq!(kl.len(), 16);
+    assert!(kl.iter().all(|k| k.as_f64().unwrap() >= 0.0), "{kl:?}");
     assert!(
         (first + formula_exact - 1.0).abs() < 1e-9,
         "first errors {first} + exact {formula_exact}"

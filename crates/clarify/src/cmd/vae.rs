@@ -211,6 +211,7 @@ fn eval(a: EvalArgs) -> CmdResult {
             "pairs": report.pairs,
             "first_error": report.first_error.by_nonterminal.iter().map(|(nt, share)| json!({"nonterminal": nt, "share": num(*share)})).collect::<Vec<_>>(),
             "bound_offset_steps": report.first_error.bound_offset_steps.map(num),
+            "kl_per_dim": report.kl_per_dim.iter().map(|k| num(*k)).collect::<Vec<_>>(),
         }));
     } else {
         println!(
@@ -237,6 +238,16 @@ fn eval(a: EvalArgs) -> CmdResult {
                 .unwrap_or_default();
             println!("  first error at: {}{offset}", parts.join(", "));
         }
+        let kl: Vec<String> = report
+            .kl_per_dim
+            .iter()
+            .map(|k| format!("{k:.1}"))
+            .collect();
+        println!(
+            "  KL per latent dimension (nats): {} (total {:.1})",
+            kl.join(" "),
+            report.kl_per_dim.iter().sum::<f64>()
+        );
     }
     Ok(())
 }
