@@ -96,6 +96,14 @@ impl Vae {
         )
     }
 
+    /// Adds the pooled read-out (zero weights on the pooled states) to a model trained
+    /// without it, so `--init` can continue an older checkpoint with the new encoder: the
+    /// widened model encodes every derivation exactly as before.
+    pub fn widen_to_pooled(&mut self) {
+        self.weights.widen_to_pooled();
+        self.config.pooled = true;
+    }
+
     /// The model's layer sizes.
     pub fn config(&self) -> &ModelConfig {
         &self.config

@@ -1,5 +1,6 @@
 //! The encoder q(z | x): production embeddings → stacked bidirectional LSTM → (μ, log σ²) from
-//! the final forward and reverse states of the top layer.
+//! the final forward and reverse states of the top layer and, with the pooled read-out, the
+//! mean of its states over each derivation's real steps.
 
 use crate::linalg::{add_bias, add_column_sums, matmul};
 use crate::lstm::{LstmCache, lstm_backward, lstm_forward};
@@ -76,10 +77,23 @@ pub fn encoder_forward(w: &Weights, batch: &Batch) -> (Posterior, EncoderCache) 
         layers.push((f.cache, r.cache));
     }
     let h = w.enc.first().map_or(0, |l| l.0.hidden());
-    let mut summary = vec![0.0; batch.size * 2 * h];
-    for b in 0..batch.size {
-        summary[b * 2 * h..b * 2 * h + h].copy_from_slice(&last.0[b * h..(b + 1) * h]);
-        summary[b * 2 * h + h..(b + 1) * 2 * h].copy_from_slice(&last.1[b * h..(b + 1) * h]);
+    let read = w.mu.0.cols;
+    let mut summary = vec![0.0; batch.size * read];
+    for (b, row) in summary.chunks_exact_mut(read).enumerate() {
+        row[..h].copy_from_slice(&last.0[b * h..(b + 1) * h]);
+        row[h..2 * h].copy_from_slice(&last.1[b * h..(b + 1) * h]);
+        if read == 4 * h {
+            // `x` is now the top layer's [forward, reverse] states, `[t][b][2H]`.
+            let len = batch.lens[b].max(1);
+            let pool = &mut row[2 * h..];
+            for t in 0..len.min(batch.steps) {
+                let r = t * batch.size + b;
+                pool.iter_mut()
+                    .zip(&x[r * 2 * h..(r + 1) * 2 * h])
+                    .for_each(|(p, v)| *p += v);
+            }
+            pool.iter_mut().for_each(|p| *p /= len as f32);
+        }
     }
     let d = w.mu.0.rows;
     let mut mu = vec![0.0; batch.size * d];
@@ -89,7 +103,7 @@ pub fn encoder_forward(w: &Weights, batch: &Batch) -> (Posterior, EncoderCache) 
         &summary,
         &w.mu.0.data,
         batch.size,
-        2 * h,
+        read,
         d,
         false,
         true,
@@ -101,7 +115,7 @@ pub fn encoder_forward(w: &Weights, batch: &Batch) -> (Posterior, EncoderCache) 
         &summary,
         &w.logvar.0.data,
         batch.size,
-        2 * h,
+        read,
         d,
         false,
         true,
@@ -124,13 +138,14 @@ pub fn encoder_backward(
     let rows = batch.steps * bsz;
     let d = w.mu.0.rows;
     let h = w.enc.first().map_or(0, |l| l.0.hidden());
+    let read = w.mu.0.cols;
     matmul(
         &mut grad.mu.0.data,
         d_mu,
         &cache.summary,
         d,
         bsz,
-        2 * h,
+        read,
         true,
         false,
         true,
@@ -142,20 +157,20 @@ pub fn encoder_backward(
         &cache.summary,
         d,
         bsz,
-        2 * h,
+        read,
         true,
         false,
         true,
     );
     add_column_sums(&mut grad.logvar.1.data, d_logvar);
-    let mut d_summary = vec![0.0; bsz * 2 * h];
+    let mut d_summary = vec![0.0; bsz * read];
     matmul(
         &mut d_summary,
         d_mu,
         &w.mu.0.data,
         bsz,
         d,
-        2 * h,
+        read,
         false,
         false,
         false,
@@ -166,19 +181,35 @@ pub fn encoder_backward(
         &w.logvar.0.data,
         bsz,
         d,
-        2 * h,
+        read,
         false,
         false,
         true,
     );
     let mut d_last_f = vec![0.0; bsz * h];
     let mut d_last_r = vec![0.0; bsz * h];
-    for b in 0..bsz {
-        d_last_f[b * h..(b + 1) * h].copy_from_slice(&d_summary[b * 2 * h..b * 2 * h + h]);
-        d_last_r[b * h..(b + 1) * h].copy_from_slice(&d_summary[b * 2 * h + h..(b + 1) * 2 * h]);
-    }
     let mut d_hid_f = vec![0.0; rows * h];
     let mut d_hid_r = vec![0.0; rows * h];
+    for (b, row) in d_summary.chunks_exact(read).enumerate() {
+        d_last_f[b * h..(b + 1) * h].copy_from_slice(&row[..h]);
+        d_last_r[b * h..(b + 1) * h].copy_from_slice(&row[h..2 * h]);
+        if read == 4 * h {
+            // The mean spreads its gradient evenly over the real steps.
+            let len = batch.lens[b].max(1);
+            let scale = 1.0 / len as f32;
+            for t in 0..len.min(batch.steps) {
+                let r = t * bsz + b;
+                d_hid_f[r * h..(r + 1) * h]
+                    .iter_mut()
+                    .zip(&row[2 * h..3 * h])
+                    .for_each(|(g, v)| *g += v * scale);
+                d_hid_r[r * h..(r + 1) * h]
+                    .iter_mut()
+                    .zip(&row[3 * h..])
+                    .for_each(|(g, v)| *g += v * scale);
+            }
+        }
+    }
     let mut dx = Vec::new();
     for l in (0..w.enc.len()).rev() {
         let (fw, rw) = &w.enc[l];

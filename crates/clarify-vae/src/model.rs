@@ -24,6 +24,12 @@ pub struct ModelConfig {
     pub latent: usize,
     /// Longest derivation (productions) the model reads or writes.
     pub max_len: usize,
+    /// Whether μ and log σ² also read the mean of the top encoder layer's states over the
+    /// derivation, beside its final states: a bound in the middle of a long derivation then
+    /// reaches the latent without surviving every later step. Checkpoints written before
+    /// this option read as `false`.
+    #[serde(default)]
+    pub pooled: bool,
 }
 
 impl ModelConfig {
@@ -36,6 +42,7 @@ impl ModelConfig {
             dec_layers: 2,
             latent: 16,
             max_len,
+            pooled: true,
         }
     }
 
@@ -48,6 +55,7 @@ impl ModelConfig {
             dec_layers: 1,
             latent: 16,
             max_len,
+            pooled: true,
         }
     }
 
@@ -60,6 +68,7 @@ impl ModelConfig {
             dec_layers: 1,
             latent: 16,
             max_len,
+            pooled: true,
         }
     }
 
@@ -111,9 +120,9 @@ pub struct Weights {
     pub enc_embed: Mat,
     /// Encoder layers, (forward, reverse) each.
     pub enc: Vec<(LstmWeights, LstmWeights)>,
-    /// Latent mean head, d × 2H, and its bias.
+    /// Latent mean head, d × 2H (d × 4H with the pooled read-out), and its bias.
     pub mu: (Mat, Mat),
-    /// Latent log-variance head, d × 2H, and its bias.
+    /// Latent log-variance head, shaped as the mean head, and its bias.
     pub logvar: (Mat, Mat),
     /// Decoder embedding of the previous production, (V + 1) × E (row V is the start token).
     pub dec_embed: Mat,
@@ -130,7 +139,8 @@ impl Weights {
     pub fn init(config: &ModelConfig, vocab: usize, seed: u64) -> Self {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let (e, h, d) = (config.embed, config.hidden, config.latent);
-        let head = 1.0 / ((2 * h) as f32).sqrt();
+        let read = if config.pooled { 4 * h } else { 2 * h };
+        let head = 1.0 / (read as f32).sqrt();
         let enc = (0..config.enc_layers)
             .map(|l| {
                 let input = if l == 0 { e } else { 2 * h };
@@ -146,8 +156,8 @@ impl Weights {
         Weights {
             enc_embed: Mat::uniform(vocab, e, 0.5, &mut rng),
             enc,
-            mu: (Mat::uniform(d, 2 * h, head, &mut rng), Mat::zeros(1, d)),
-            logvar: (Mat::uniform(d, 2 * h, head, &mut rng), Mat::zeros(1, d)),
+            mu: (Mat::uniform(d, read, head, &mut rng), Mat::zeros(1, d)),
+            logvar: (Mat::uniform(d, read, head, &mut rng), Mat::zeros(1, d)),
             dec_embed: Mat::uniform(vocab + 1, e, 0.5, &mut rng),
             dec_init: (
                 Mat::uniform(config.dec_layers * h, d, 1.0 / (d as f32).sqrt(), &mut rng),
@@ -158,6 +168,27 @@ impl Weights {
                 Mat::uniform(vocab, h, 1.0 / (h as f32).sqrt(), &mut rng),
                 Mat::zeros(1, vocab),
             ),
+        }
+    }
+
+    /// Adds the pooled read-out to weights trained without it, with zero weights on the
+    /// pooled states, so the model computes exactly what it did and training can start
+    /// using the new inputs from there. Does nothing when the read-out is already pooled.
+    pub fn widen_to_pooled(&mut self) {
+        let h = self.enc.first().map_or(0, |l| l.0.hidden());
+        for head in [&mut self.mu.0, &mut self.logvar.0] {
+            if head.cols != 2 * h {
+                continue;
+            }
+            let mut wide = Mat::zeros(head.rows, 4 * h);
+            for (new, old) in wide
+                .data
+                .chunks_exact_mut(4 * h)
+                .zip(head.data.chunks_exact(2 * h))
+            {
+                new[..2 * h].copy_from_slice(old);
+            }
+            *head = wide;
         }
     }
 

@@ -201,6 +201,12 @@ mod tests {
 
     #[test]
     fn whole_objective_gradient_matches_finite_differences() {
+        for pooled in [false, true] {
+            objective_gradient_matches_finite_differences(pooled);
+        }
+    }
+
+    fn objective_gradient_matches_finite_differences(pooled: bool) {
         let grammar = Grammar::ltl_city();
         let tables = Tables::new(&grammar);
         let mut config = ModelConfig::tiny(12);
@@ -209,6 +215,7 @@ mod tests {
         config.latent = 3;
         config.enc_layers = 2;
         config.dec_layers = 2;
+        config.pooled = pooled;
         let w = Weights::init(&config, tables.vocab, 5);
         let s0 = grammar
             .allowed(clarify_logic::grammar::NonTerminal::Phi)

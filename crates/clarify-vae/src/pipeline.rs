@@ -74,7 +74,12 @@ pub fn run_training(job: &TrainJob, out: &Path, command: &str) -> Result<TrainOu
     let mut vae = match &job.init {
         None => Vae::new(config, domain.grammar(), job.options.seed),
         Some(path) => {
-            let v = Vae::load(path, domain.grammar())?;
+            let mut v = Vae::load(path, domain.grammar())?;
+            // A model trained before the pooled read-out continues with it added (at zero
+            // weight, so training starts from the same function).
+            if config.pooled && !v.config().pooled {
+                v.widen_to_pooled();
+            }
             if v.config() != &config {
                 return Err(bad(
                     &path.display().to_string(),

@@ -76,3 +76,24 @@ fn gumbel_sampling_draws_the_same_derivations_as_the_reference_decoder() {
         assert_eq!(got, want, "{}", domain.name());
     }
 }
+
+#[test]
+fn widening_a_final_state_model_to_the_pooled_read_out_keeps_its_encoding() {
+    let vae = Vae::builtin(VaeDomain::City).unwrap();
+    let seqs = corpus::derivations(VaeDomain::City, 50, 29).unwrap();
+    let mut wide = vae.clone();
+    wide.widen_to_pooled();
+    assert!(wide.config().pooled);
+    let h = vae.config().hidden;
+    assert_eq!(wide.weights().mu.0.cols, 4 * h);
+    let (before, after) = (vae.encode_tokens(&seqs), wide.encode_tokens(&seqs));
+    for (a, b) in before.iter().zip(&after) {
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() < 1e-6, "{x} vs {y}");
+        }
+    }
+    // Widening twice changes nothing more.
+    let mut again = wide.clone();
+    again.widen_to_pooled();
+    assert_eq!(again.weights(), wide.weights());
+}

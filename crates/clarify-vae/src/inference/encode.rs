@@ -130,8 +130,9 @@ fn dense_input(lstm: &LstmWeights, x: &[f32], rows: usize) -> Vec<f32> {
     gates
 }
 
-/// The top layer's [forward final, reverse final] states, `[b][2H]`, of derivations sorted
-/// longest first.
+/// The read-out of derivations sorted longest first, `[b][read]`: the top layer's [forward
+/// final, reverse final] states, then (pooled read-out) the mean of its [forward, reverse]
+/// states over each derivation's real steps.
 fn summary(w: &Weights, seqs: &[&[usize]]) -> Vec<f32> {
     let batch = seqs.len();
     let steps = seqs.first().map_or(0, |s| s.len());
@@ -140,10 +141,14 @@ fn summary(w: &Weights, seqs: &[&[usize]]) -> Vec<f32> {
         .map(|t| seqs.partition_point(|s| s.len() > t))
         .collect();
     let h = w.enc.first().map_or(0, |l| l.0.hidden());
+    let read = w.mu.0.cols;
+    let pooled = read == 4 * h;
     let mut inputs: Option<(LayerInput<'_>, LayerInput<'_>)> = None;
     let mut last = (vec![0.0; batch * h], vec![0.0; batch * h]);
+    let mut top = (Vec::new(), Vec::new());
     for (l, (fwd, rev)) in w.enc.iter().enumerate() {
-        let keep = l + 1 < w.enc.len();
+        let deeper = l + 1 < w.enc.len();
+        let keep = deeper || pooled;
         let (fi, ri) = match inputs.take() {
             Some(pair) => pair,
             None => (
@@ -159,7 +164,7 @@ fn summary(w: &Weights, seqs: &[&[usize]]) -> Vec<f32> {
         };
         let (lf, hf) = run_direction(fwd, &fi, &active, batch, false, keep);
         let (lr, hr) = run_direction(rev, &ri, &active, batch, true, keep);
-        if keep {
+        if deeper {
             let rows = steps * batch;
             let mut x = vec![0.0; rows * 2 * h];
             for (row, out) in x.chunks_exact_mut(2 * h).enumerate() {
@@ -171,13 +176,28 @@ fn summary(w: &Weights, seqs: &[&[usize]]) -> Vec<f32> {
                 LayerInput::Dense(dense_input(nf, &x, rows)),
                 LayerInput::Dense(dense_input(nr, &x, rows)),
             ));
+        } else {
+            top = (hf, hr);
         }
         last = (lf, lr);
     }
-    let mut out = vec![0.0; batch * 2 * h];
-    for (b, row) in out.chunks_exact_mut(2 * h).enumerate() {
+    let mut out = vec![0.0; batch * read];
+    for (b, row) in out.chunks_exact_mut(read).enumerate() {
         row[..h].copy_from_slice(&last.0[b * h..(b + 1) * h]);
-        row[h..].copy_from_slice(&last.1[b * h..(b + 1) * h]);
+        row[h..2 * h].copy_from_slice(&last.1[b * h..(b + 1) * h]);
+        if pooled {
+            let len = seqs[b].len().max(1);
+            for t in 0..seqs[b].len() {
+                let r = (t * batch + b) * h;
+                for (k, p) in row[2 * h..3 * h].iter_mut().enumerate() {
+                    *p += top.0[r + k];
+                }
+                for (k, p) in row[3 * h..].iter_mut().enumerate() {
+                    *p += top.1[r + k];
+                }
+            }
+            row[2 * h..].iter_mut().for_each(|p| *p /= len as f32);
+        }
     }
     out
 }

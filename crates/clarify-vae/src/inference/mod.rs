@@ -38,7 +38,11 @@ mod tests {
 
     #[test]
     fn batched_means_match_the_training_encoder_one_derivation_at_a_time() {
-        for config in [ModelConfig::tiny(40), deep_tiny(40)] {
+        let unpooled = ModelConfig {
+            pooled: false,
+            ..ModelConfig::tiny(40)
+        };
+        for config in [ModelConfig::tiny(40), deep_tiny(40), unpooled] {
             let grammar = Grammar::ltl_city();
             let w = Weights::init(&config, grammar.len(), 3);
             let mut rng = ChaCha8Rng::seed_from_u64(5);
