@@ -181,7 +181,15 @@ pub fn solve_once(
         counters.insert("steps".to_string(), steps as f64);
         counters.insert("plan_dt".to_string(), dt);
         let controls = program.controls.clone();
-        let (values, status) = match run_backend(config.backend, program, &controls, left, margin) {
+        let solved = run_backend(
+            config.backend,
+            program,
+            &controls,
+            left,
+            margin,
+            Effort::Optimal,
+        );
+        let (values, status) = match solved {
             // Without the slack the spec may still be feasible: retry as written.
             Err(MilpError::Infeasible(_)) if slack > 0.0 => {
                 slack = 0.0;
@@ -220,9 +228,22 @@ pub fn solve_once(
 /// Share of the time limit the obstacle-free relaxation may use to find its guide path.
 const RELAXATION_SHARE: f64 = 0.25;
 
-/// Most time the relaxation may take: its first incumbent is a good enough guide, and the
-/// L1 optimality proof is what takes CBC long.
-const RELAXATION_CAP: Duration = Duration::from_millis(250);
+/// Most time the relaxation may take. It stops at its first incumbent ([`Effort::First`]),
+/// which CBC finds in well under this, so the cap is only a safety net: a guide chosen by
+/// where a clock stopped the search would make plans differ between runs and machines.
+/// (CBC takes its limit in whole CPU seconds, rounded up.)
+const RELAXATION_CAP: Duration = Duration::from_secs(3);
+
+/// How hard the solver works on a program.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Effort {
+    /// To proven optimality (or the time limit).
+    Optimal,
+    /// Until the first feasible point: the guide needs a feasible visiting order and rough
+    /// places, not the shortest controls, and the first incumbent is deterministic where a
+    /// time-limited search is not. CBC only; the other back ends solve to optimality.
+    First,
+}
 
 /// How a route-guided attempt ended.
 enum Guided {
@@ -289,6 +310,7 @@ impl Guide<'_> {
         &self,
         program: Program,
         time_limit: Duration,
+        effort: Effort,
     ) -> Result<Option<(MetricTrajectory, &'static str, usize)>, MilpError> {
         if program.trivially_false {
             return Ok(None);
@@ -301,6 +323,7 @@ impl Guide<'_> {
             &controls,
             time_limit,
             self.margin,
+            effort,
         ) {
             Ok((values, status)) => Ok(Some((
                 rollout(&self.config.dynamics, self.scene.start, &values, self.dt),
@@ -315,10 +338,14 @@ impl Guide<'_> {
     fn solve(&self, slack: &mut f64, started: Instant, time_limit: Duration) -> Guided {
         let left = || time_limit.saturating_sub(started.elapsed());
         // The relaxation: shortest controls (L1) make the guide go straight to each visit.
-        let relaxed = loop {
+        let (relaxed, clock_stopped) = loop {
             let budget = left().mul_f64(RELAXATION_SHARE).min(RELAXATION_CAP);
-            match self.run(self.program(*slack, Objective::ControlL1), budget) {
-                Ok(Some(found)) => break found.0,
+            match self.run(
+                self.program(*slack, Objective::ControlL1),
+                budget,
+                Effort::First,
+            ) {
+                Ok(Some(found)) => break (found.0, found.1 == "time_limit"),
                 Ok(None) if *slack > 0.0 => *slack = 0.0,
                 Ok(None) => {
                     return Guided::Infeasible(MilpError::Infeasible(format!(
@@ -387,6 +414,10 @@ impl Guide<'_> {
                 counters.insert("route_guided".to_string(), 1.0);
                 counters.insert("relaxation_ms".to_string(), relaxed_ms);
                 counters.insert(
+                    "relaxation_time_limited".to_string(),
+                    f64::from(u8::from(clock_stopped)),
+                );
+                counters.insert(
                     "solve_ms".to_string(),
                     started.elapsed().as_secs_f64() * 1e3,
                 );
@@ -406,7 +437,8 @@ impl Guide<'_> {
         let route_ms = started.elapsed().as_secs_f64() * 1e3 - relaxed_ms;
         let mut program = self.program(*slack, self.config.objective);
         add_corridor(&mut program, &cells);
-        let Ok(Some((trajectory, status, binaries))) = self.run(program, left()) else {
+        let Ok(Some((trajectory, status, binaries))) = self.run(program, left(), Effort::Optimal)
+        else {
             return Guided::Fallback;
         };
         let planar: Vec<[f64; 2]> = trajectory.positions.iter().map(|p| [p[0], p[1]]).collect();
@@ -421,6 +453,12 @@ impl Guide<'_> {
         counters.insert("corridor_cells".to_string(), cells.len() as f64);
         counters.insert("route_guided".to_string(), 1.0);
         counters.insert("relaxation_ms".to_string(), relaxed_ms);
+        // 1 when the clock, not the first incumbent, ended the relaxation: the one case
+        // where the guide (and so the plan) can depend on the machine's speed.
+        counters.insert(
+            "relaxation_time_limited".to_string(),
+            f64::from(u8::from(clock_stopped)),
+        );
         counters.insert("route_ms".to_string(), route_ms);
         counters.insert("steps".to_string(), self.steps as f64);
         counters.insert("plan_dt".to_string(), self.dt);
@@ -548,6 +586,7 @@ fn run_backend(
     controls: &[Vec<Variable>],
     time_limit: Duration,
     margin: f64,
+    effort: Effort,
 ) -> Result<(Vec<Vec<f64>>, &'static str), MilpError> {
     let Program {
         vars,
@@ -557,11 +596,18 @@ fn run_backend(
     } = program;
     let problem = vars.minimise(objective);
     let secs = time_limit.as_secs_f64().max(0.01);
+    // Only CBC takes an early stop; the other back ends solve to optimality.
+    #[cfg(not(feature = "cbc"))]
+    let _ = effort;
     match backend {
         #[cfg(feature = "cbc")]
         Backend::Cbc => {
             let mut model = problem.using(good_lp::coin_cbc);
             model.set_parameter("log", "0");
+            if effort == Effort::First {
+                // Any gap is allowed: CBC stops at its first incumbent.
+                model.set_parameter("allowableGap", "1e30");
+            }
             finish(model.with_time_limit(secs), constraints, controls, margin)
         }
         #[cfg(feature = "microlp")]

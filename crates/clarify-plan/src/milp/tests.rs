@@ -322,3 +322,30 @@ fn the_lazy_round_budget_is_a_work_limit_not_a_clock() {
         .expect("exactly the rounds it needs");
     assert_eq!(positions(&enough), positions(&free));
 }
+
+#[test]
+fn a_site_plan_says_no_clock_ended_its_guide_and_repeats_exactly() {
+    // The truth of a stored school benchmark task whose guide relaxation took seconds
+    // when it was solved to optimality (two until windows and a stay); its first incumbent
+    // comes long before the cap.
+    let scene = clarify_scene::load("school").expect("school loads");
+    let text = "((!at(office_priya_nair)) U[0,63] at(chemistry_lab)) \
+                & ((!at(office_priya_nair)) U[0,63] at(restrooms)) \
+                & (F[0,63] (G[0,4] at(office_priya_nair)))";
+    let spec = Spec::Stl(clarify_logic::stl::parse(text).expect("spec parses"));
+    let options = PlanOptions {
+        time_limit: Duration::from_secs(20),
+        ..PlanOptions::default()
+    };
+    let planner = MilpPlanner::new();
+    let first = planner.plan(&scene, &spec, &options).expect("plannable");
+    let counters = &first.stats.counters;
+    assert_eq!(counters.get("route_guided"), Some(&1.0), "{counters:?}");
+    assert_eq!(
+        counters.get("relaxation_time_limited"),
+        Some(&0.0),
+        "{counters:?}"
+    );
+    let again = planner.plan(&scene, &spec, &options).expect("plannable");
+    assert_eq!(positions(&again), positions(&first));
+}
