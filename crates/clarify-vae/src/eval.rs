@@ -10,6 +10,7 @@ use crate::codec::Vae;
 use crate::encoder::{Batch, encoder_forward};
 use crate::model::Tables;
 use crate::objective::kl_term;
+use crate::refine::{RefineSettings, refine_latents};
 use crate::train::{greedy_reconstructions, reconstruction_of};
 
 /// What `clarify vae eval` reports.
@@ -30,6 +31,10 @@ pub struct EvalReport {
     /// Where inexact reconstructions first go wrong (tells bound errors from slot or
     /// structure errors).
     pub first_error: FirstErrors,
+    /// Held-out token-exact reconstruction when each latent point is first refined for the
+    /// decoder ([`crate::refine`], default settings): how much a better encoder alone could
+    /// add, so the gap to [`EvalReport::token_exact`] separates encoder from decoder limits.
+    pub refined_token_exact: f64,
     /// Held-out KL(q(z|x) ‖ N(0, I)) per latent dimension in nats: how much each dimension
     /// carries, so a dimension pinned at the free-bits floor (capacity-bound) or near zero
     /// (collapsed) shows.
@@ -60,6 +65,8 @@ pub fn evaluate(vae: &Vae, heldout: &[Vec<usize>], n: usize, seed: u64) -> EvalR
     let first_error = first_errors(grammar, held, &decoded);
     let (ted_spearman, pairs) = latent_ted_correlation(vae, held, 2000, seed);
     let kl_per_dim = kl_per_dimension(vae, held);
+    let refined = refined_reconstructions(vae, held, RefineSettings::default());
+    let refined_token_exact = reconstruction_of(held, &refined).token_exact;
     EvalReport {
         n,
         validity: valid as f64 / n.max(1) as f64,
@@ -68,8 +75,41 @@ pub fn evaluate(vae: &Vae, heldout: &[Vec<usize>], n: usize, seed: u64) -> EvalR
         ted_spearman,
         pairs,
         first_error,
+        refined_token_exact,
         kl_per_dim,
     }
+}
+
+/// Greedy reconstructions of `seqs` from latent points refined for the decoder.
+pub fn refined_reconstructions(
+    vae: &Vae,
+    seqs: &[Vec<usize>],
+    settings: RefineSettings,
+) -> Vec<Vec<usize>> {
+    let tables = Tables::new(vae.grammar());
+    let mu = vae.encode_tokens(seqs);
+    // One half per core, refined 32 derivations at a time.
+    let half = seqs.len().div_ceil(2).max(1);
+    let halves: Vec<(&[Vec<usize>], &[Vec<f64>])> =
+        seqs.chunks(half).zip(mu.chunks(half)).collect();
+    let points: Vec<Vec<f64>> = crate::objective::run_parallel(&halves, |(s, m)| {
+        let mut out = Vec::with_capacity(s.len());
+        for (s, m) in s.chunks(32).zip(m.chunks(32)) {
+            let refs: Vec<&[usize]> = s.iter().map(Vec::as_slice).collect();
+            let mut z: Vec<f32> = m.iter().flatten().map(|&x| x as f32).collect();
+            refine_latents(vae.weights(), &tables, &refs, &mut z, settings);
+            out.extend(
+                z.chunks_exact(vae.dim())
+                    .map(|r| r.iter().map(|&x| f64::from(x)).collect::<Vec<f64>>()),
+            );
+        }
+        out
+    })
+    .into_iter()
+    .flatten()
+    .collect();
+    vae.decode_tokens(&points, vae.grammar().spec().slots)
+        .unwrap_or_default()
 }
 
 /// The mean KL of the posterior from the prior per latent dimension over `seqs`, in nats.

@@ -47,6 +47,7 @@ pub mod model;
 pub mod objective;
 pub mod pipeline;
 pub mod plot;
+pub mod refine;
 pub mod train;
 
 pub use codec::{SceneCodec, Vae, VaeError};

@@ -61,6 +61,8 @@ fn train_then_eval_a_tiny_city_model_reports_the_contract_fields() {
         .map(|e| e["share"].as_f64().unwrap())
         .sum();
     let formula_exact = eval["formula_exact"].as_f64().unwrap();
+    let refined = eval["refined_token_exact"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&refined), "{refined}");
     let kl = eval["kl_per_dim"].as_array().unwrap();
     assert_eq!(kl.len(), 16);
     assert!(kl.iter().all(|k| k.as_f64().unwrap() >= 0.0), "{kl:?}");

@@ -211,6 +211,7 @@ fn eval(a: EvalArgs) -> CmdResult {
             "pairs": report.pairs,
             "first_error": report.first_error.by_nonterminal.iter().map(|(nt, share)| json!({"nonterminal": nt, "share": num(*share)})).collect::<Vec<_>>(),
             "bound_offset_steps": report.first_error.bound_offset_steps.map(num),
+            "refined_token_exact": num(report.refined_token_exact),
             "kl_per_dim": report.kl_per_dim.iter().map(|k| num(*k)).collect::<Vec<_>>(),
         }));
     } else {
@@ -238,6 +239,11 @@ fn eval(a: EvalArgs) -> CmdResult {
                 .unwrap_or_default();
             println!("  first error at: {}{offset}", parts.join(", "));
         }
+        println!(
+            "  token-exact from latents refined for the decoder: {:.4} (the gap above this is \
+             the decoder's)",
+            report.refined_token_exact
+        );
         let kl: Vec<String> = report
             .kl_per_dim
             .iter()
