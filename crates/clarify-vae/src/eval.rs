@@ -32,8 +32,9 @@ pub struct EvalReport {
     /// structure errors).
     pub first_error: FirstErrors,
     /// Held-out token-exact reconstruction when each latent point is first refined for the
-    /// decoder ([`crate::refine`], default settings): how much a better encoder alone could
-    /// add, so the gap to [`EvalReport::token_exact`] separates encoder from decoder limits.
+    /// decoder ([`crate::refine`], default settings): what the decoder reproduces from the best
+    /// point found near μ, so the gap to [`EvalReport::token_exact`] is what a better encoder
+    /// could add and the gap above it is at least partly the decoder's.
     pub refined_token_exact: f64,
     /// Held-out KL(q(z|x) ‖ N(0, I)) per latent dimension in nats: how much each dimension
     /// carries, so a dimension pinned at the free-bits floor (capacity-bound) or near zero

@@ -240,8 +240,8 @@ fn eval(a: EvalArgs) -> CmdResult {
             println!("  first error at: {}{offset}", parts.join(", "));
         }
         println!(
-            "  token-exact from latents refined for the decoder: {:.4} (the gap above this is \
-             the decoder's)",
+            "  token-exact from latents refined for the decoder: {:.4} (above μ's: what a \
+             better encoder could add)",
             report.refined_token_exact
         );
         let kl: Vec<String> = report
