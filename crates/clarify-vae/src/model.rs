@@ -33,7 +33,8 @@ pub struct ModelConfig {
 }
 
 impl ModelConfig {
-    /// The paper's configuration: 2-layer BiLSTM, 2-layer GRU, hidden 256, d = 16.
+    /// The paper's layer sizes: 2-layer BiLSTM, 2-layer GRU, hidden 256, d = 16 (with our
+    /// pooled read-out; set `pooled: false` for the paper's final-state one).
     pub fn paper(max_len: usize) -> Self {
         ModelConfig {
             embed: 64,
@@ -46,7 +47,8 @@ impl ModelConfig {
         }
     }
 
-    /// The CPU configuration the shipped models use: 1 + 1 layers, hidden 128.
+    /// The CPU configuration the shipped models use: 1 + 1 layers, hidden 128, pooled read-out
+    /// (the sites and city checkpoints predate it and say `pooled: false`).
     pub fn small(max_len: usize) -> Self {
         ModelConfig {
             embed: 64,
