@@ -91,11 +91,13 @@ pub fn refined_reconstructions(
     let mu = vae.encode_tokens(seqs);
     // One half per core, refined 32 derivations at a time.
     let half = seqs.len().div_ceil(2).max(1);
-    let halves: Vec<(&[Vec<usize>], &[Vec<f64>])> =
-        seqs.chunks(half).zip(mu.chunks(half)).collect();
-    let points: Vec<Vec<f64>> = crate::objective::run_parallel(&halves, |(s, m)| {
-        let mut out = Vec::with_capacity(s.len());
-        for (s, m) in s.chunks(32).zip(m.chunks(32)) {
+    let halves: Vec<std::ops::Range<usize>> = (0..seqs.len())
+        .step_by(half)
+        .map(|a| a..(a + half).min(seqs.len()))
+        .collect();
+    let points: Vec<Vec<f64>> = crate::objective::run_parallel(&halves, |r| {
+        let mut out = Vec::with_capacity(r.len());
+        for (s, m) in seqs[r.clone()].chunks(32).zip(mu[r.clone()].chunks(32)) {
             let refs: Vec<&[usize]> = s.iter().map(Vec::as_slice).collect();
             let mut z: Vec<f32> = m.iter().flatten().map(|&x| x as f32).collect();
             refine_latents(vae.weights(), &tables, &refs, &mut z, settings);
