@@ -122,6 +122,36 @@ pub fn decoder_forward(w: &Weights, batch: &Batch, z: &[f32]) -> (Vec<f32>, Deco
     )
 }
 
+/// One real step's fit under the mask of its target's left-hand side.
+pub(crate) struct StepFit {
+    /// Log-sum-exp of the masked logits.
+    pub lse: f32,
+    /// −log p(target).
+    pub nll: f32,
+    /// Whether the masked argmax is the target.
+    pub correct: bool,
+}
+
+/// The fit of the target at row `r` (`[t][b]` order) of a batch's logits.
+pub(crate) fn step_fit(tables: &Tables, batch: &Batch, logits: &[f32], r: usize) -> StepFit {
+    let v = tables.vocab;
+    let target = batch.tokens[r];
+    let (lo, hi) = tables.lhs_range[target];
+    let row = &logits[r * v + lo..r * v + hi];
+    let (arg, max) =
+        row.iter().enumerate().fold(
+            (0, f32::NEG_INFINITY),
+            |acc, (i, &x)| if x > acc.1 { (i, x) } else { acc },
+        );
+    let sum: f32 = row.iter().map(|&x| (x - max).exp()).sum();
+    let lse = max + sum.ln();
+    StepFit {
+        lse,
+        nll: lse - row[target - lo],
+        correct: arg + lo == target,
+    }
+}
+
 /// Masked NLL of the targets (mask = productions of the target's left-hand side). Writes
 /// d(loss)/d(logits) scaled by `scale` into `d_logits` and returns the statistics.
 pub fn masked_nll(
@@ -140,23 +170,15 @@ pub fn masked_nll(
             }
             let r = t * batch.size + b;
             let target = batch.tokens[r];
+            let fit = step_fit(tables, batch, logits, r);
+            stats.nll += f64::from(fit.nll);
+            stats.tokens += 1;
+            stats.correct += usize::from(fit.correct);
             let (lo, hi) = tables.lhs_range[target];
             let row = &logits[r * v + lo..r * v + hi];
-            let (arg, max) = row
-                .iter()
-                .enumerate()
-                .fold(
-                    (0, f32::NEG_INFINITY),
-                    |acc, (i, &x)| if x > acc.1 { (i, x) } else { acc },
-                );
-            let sum: f32 = row.iter().map(|&x| (x - max).exp()).sum();
-            let lse = max + sum.ln();
-            stats.nll += f64::from(lse - row[target - lo]);
-            stats.tokens += 1;
-            stats.correct += usize::from(arg + lo == target);
             let drow = &mut d_logits[r * v + lo..r * v + hi];
             for (i, (g, &x)) in drow.iter_mut().zip(row).enumerate() {
-                let p = (x - lse).exp();
+                let p = (x - fit.lse).exp();
                 *g = scale * (p - if i + lo == target { 1.0 } else { 0.0 });
             }
         }

@@ -7,7 +7,7 @@
 //! lower NLL), never one worse than μ. That makes the result a lower bound on what the
 //! decoder can reproduce from *some* latent point, which tells encoder limits from decoder ones.
 
-use crate::decoder::{decoder_backward, decoder_forward, masked_nll};
+use crate::decoder::{decoder_backward, decoder_forward, masked_nll, step_fit};
 use crate::encoder::Batch;
 use crate::model::{Tables, Weights};
 
@@ -98,7 +98,6 @@ pub fn refine_latents(
 
 /// Teacher-forced fit of each row.
 fn row_fits(tables: &Tables, batch: &Batch, logits: &[f32]) -> Vec<RowFit> {
-    let v = tables.vocab;
     let mut out = vec![
         RowFit {
             correct: 0,
@@ -108,25 +107,11 @@ fn row_fits(tables: &Tables, batch: &Batch, logits: &[f32]) -> Vec<RowFit> {
     ];
     for t in 0..batch.steps {
         for (b, fit) in out.iter_mut().enumerate() {
-            if t >= batch.lens[b] {
-                continue;
+            if t < batch.lens[b] {
+                let step = step_fit(tables, batch, logits, t * batch.size + b);
+                fit.nll += f64::from(step.nll);
+                fit.correct += usize::from(step.correct);
             }
-            let r = t * batch.size + b;
-            let target = batch.tokens[r];
-            let (lo, hi) = tables.lhs_range[target];
-            let row = &logits[r * v + lo..r * v + hi];
-            let (arg, max) = row
-                .iter()
-                .enumerate()
-                .fold(
-                    (0, f32::NEG_INFINITY),
-                    |acc, (i, &x)| {
-                        if x > acc.1 { (i, x) } else { acc }
-                    },
-                );
-            let lse = max + row.iter().map(|&x| (x - max).exp()).sum::<f32>().ln();
-            fit.nll += f64::from(lse - row[target - lo]);
-            fit.correct += usize::from(arg + lo == target);
         }
     }
     out
