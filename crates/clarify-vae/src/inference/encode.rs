@@ -37,8 +37,9 @@ impl LayerInput<'_> {
     }
 }
 
-/// One direction of one layer over the batch: the final states (`[b][H]`) and, when `keep`,
-/// every step's states (`[t][b][H]`, carried through padding as in `lstm_forward`).
+/// One direction of one layer over the batch: the final states (`[b][H]`); when `keep`, every
+/// step's states (`[t][b][H]`, carried through padding as in `lstm_forward`); when `pool`, each
+/// row's sum of states over its real steps (`[b][H]`, the pooled read-out's numerator).
 fn run_direction(
     w: &LstmWeights,
     input: &LayerInput<'_>,
@@ -46,7 +47,8 @@ fn run_direction(
     batch: usize,
     reverse: bool,
     keep: bool,
-) -> (Vec<f32>, Vec<f32>) {
+    pool: bool,
+) -> (Vec<f32>, Vec<f32>, Vec<f32>) {
     let h = w.hidden();
     let g4 = 4 * h;
     let steps = active.len();
@@ -55,6 +57,11 @@ fn run_direction(
     let mut gates = vec![0.0; batch * g4];
     let mut hidden = if keep {
         vec![0.0; steps * batch * h]
+    } else {
+        Vec::new()
+    };
+    let mut sums = if pool {
+        vec![0.0; batch * h]
     } else {
         Vec::new()
     };
@@ -87,8 +94,15 @@ fn run_direction(
         if keep {
             hidden[t * batch * h..(t + 1) * batch * h].copy_from_slice(&hs);
         }
+        if pool {
+            // Only the first m rows have a real token at step t.
+            sums[..m * h]
+                .iter_mut()
+                .zip(&hs[..m * h])
+                .for_each(|(a, x)| *a += x);
+        }
     }
-    (hs, hidden)
+    (hs, hidden, sums)
 }
 
 /// Input pre-activations of layer 0 for every production: `enc_embed · W_ihᵀ + b`, `[V][4H]`.
@@ -145,10 +159,10 @@ fn summary(w: &Weights, seqs: &[&[usize]]) -> Vec<f32> {
     let pooled = read == 4 * h;
     let mut inputs: Option<(LayerInput<'_>, LayerInput<'_>)> = None;
     let mut last = (vec![0.0; batch * h], vec![0.0; batch * h]);
-    let mut top = (Vec::new(), Vec::new());
+    let mut sums = (Vec::new(), Vec::new());
     for (l, (fwd, rev)) in w.enc.iter().enumerate() {
         let deeper = l + 1 < w.enc.len();
-        let keep = deeper || pooled;
+        let pool = pooled && !deeper;
         let (fi, ri) = match inputs.take() {
             Some(pair) => pair,
             None => (
@@ -162,8 +176,8 @@ fn summary(w: &Weights, seqs: &[&[usize]]) -> Vec<f32> {
                 },
             ),
         };
-        let (lf, hf) = run_direction(fwd, &fi, &active, batch, false, keep);
-        let (lr, hr) = run_direction(rev, &ri, &active, batch, true, keep);
+        let (lf, hf, sf) = run_direction(fwd, &fi, &active, batch, false, deeper, pool);
+        let (lr, hr, sr) = run_direction(rev, &ri, &active, batch, true, deeper, pool);
         if deeper {
             let rows = steps * batch;
             let mut x = vec![0.0; rows * 2 * h];
@@ -176,9 +190,8 @@ fn summary(w: &Weights, seqs: &[&[usize]]) -> Vec<f32> {
                 LayerInput::Dense(dense_input(nf, &x, rows)),
                 LayerInput::Dense(dense_input(nr, &x, rows)),
             ));
-        } else {
-            top = (hf, hr);
         }
+        sums = (sf, sr);
         last = (lf, lr);
     }
     let mut out = vec![0.0; batch * read];
@@ -186,17 +199,14 @@ fn summary(w: &Weights, seqs: &[&[usize]]) -> Vec<f32> {
         row[..h].copy_from_slice(&last.0[b * h..(b + 1) * h]);
         row[h..2 * h].copy_from_slice(&last.1[b * h..(b + 1) * h]);
         if pooled {
-            let len = seqs[b].len().max(1);
-            for t in 0..seqs[b].len() {
-                let r = (t * batch + b) * h;
-                for (k, p) in row[2 * h..3 * h].iter_mut().enumerate() {
-                    *p += top.0[r + k];
-                }
-                for (k, p) in row[3 * h..].iter_mut().enumerate() {
-                    *p += top.1[r + k];
-                }
+            let len = seqs[b].len().max(1) as f32;
+            let (pf, pr) = row[2 * h..].split_at_mut(h);
+            for (p, x) in pf.iter_mut().zip(&sums.0[b * h..(b + 1) * h]) {
+                *p = x / len;
             }
-            row[2 * h..].iter_mut().for_each(|p| *p /= len as f32);
+            for (p, x) in pr.iter_mut().zip(&sums.1[b * h..(b + 1) * h]) {
+                *p = x / len;
+            }
         }
     }
     out
