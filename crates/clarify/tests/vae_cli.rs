@@ -88,3 +88,68 @@ fn an_unknown_domain_is_bad_input() {
         .code(2)
         .stderr(contains("--domain"));
 }
+
+#[test]
+fn continuing_a_final_state_checkpoint_adds_the_pooled_read_out() {
+    // The shipped city model predates the pooled read-out; `--init` widens it at zero weight,
+    // so the continued model starts from the same reconstructions.
+    let shipped =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/city.safetensors");
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("city.safetensors");
+    let out = clarify()
+        .args(["vae", "train", "--domain", "city", "--config", "small"])
+        .args([
+            "--steps",
+            "2",
+            "--corpus",
+            "200",
+            "--heldout",
+            "100",
+            "--eval-every",
+            "1",
+        ])
+        .args([
+            "--lr",
+            "1e-9",
+            "--warmup",
+            "0",
+            "--free-bits",
+            "6",
+            "--json",
+            "--init",
+        ])
+        .arg(&shipped)
+        .arg("--out")
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&model).unwrap();
+    let meta = clarify_vae::checkpoint::metadata(&bytes).unwrap();
+    let config: serde_json::Value = serde_json::from_str(&meta["config"]).unwrap();
+    assert_eq!(config["pooled"], true, "{config}");
+    let eval = |path: &std::path::Path| {
+        let out = clarify()
+            .args([
+                "vae", "eval", "--domain", "city", "--n", "100", "--json", "--model",
+            ])
+            .arg(path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["token_exact"].as_f64().unwrap()
+    };
+    // A vanishing learning rate leaves the widened model where the shipped one was.
+    let (before, after) = (eval(&shipped), eval(&model));
+    assert!((before - after).abs() < 1e-9, "{before} vs {after}");
+}
