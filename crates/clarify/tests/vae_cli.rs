@@ -3,7 +3,7 @@
 use predicates::str::contains;
 
 mod common;
-use common::clarify;
+use common::{clarify, json_of};
 
 #[test]
 fn train_then_eval_a_tiny_city_model_reports_the_contract_fields() {
@@ -97,59 +97,46 @@ fn continuing_a_final_state_checkpoint_adds_the_pooled_read_out() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/city.safetensors");
     let dir = tempfile::tempdir().unwrap();
     let model = dir.path().join("city.safetensors");
-    let out = clarify()
-        .args(["vae", "train", "--domain", "city", "--config", "small"])
-        .args([
-            "--steps",
-            "2",
-            "--corpus",
-            "200",
-            "--heldout",
-            "100",
-            "--eval-every",
-            "1",
-        ])
-        .args([
-            "--lr",
-            "1e-9",
-            "--warmup",
-            "0",
-            "--free-bits",
-            "6",
-            "--json",
-            "--init",
-        ])
-        .arg(&shipped)
-        .arg("--out")
-        .arg(&model)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let path = |p: &std::path::Path| p.to_str().expect("a UTF-8 temporary path").to_string();
+    let (shipped_arg, model_arg) = (path(&shipped), path(&model));
+    json_of(&[
+        "vae",
+        "train",
+        "--domain",
+        "city",
+        "--config",
+        "small",
+        "--steps",
+        "2",
+        "--corpus",
+        "200",
+        "--heldout",
+        "100",
+        "--eval-every",
+        "1",
+        "--lr",
+        "1e-9",
+        "--warmup",
+        "0",
+        "--free-bits",
+        "6",
+        "--json",
+        "--init",
+        &shipped_arg,
+        "--out",
+        &model_arg,
+    ]);
     let bytes = std::fs::read(&model).unwrap();
     let meta = clarify_vae::checkpoint::metadata(&bytes).unwrap();
     let config: serde_json::Value = serde_json::from_str(&meta["config"]).unwrap();
     assert_eq!(config["pooled"], true, "{config}");
-    let eval = |path: &std::path::Path| {
-        let out = clarify()
-            .args([
-                "vae", "eval", "--domain", "city", "--n", "100", "--json", "--model",
-            ])
-            .arg(path)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let eval = |model: &str| {
+        let v = json_of(&[
+            "vae", "eval", "--domain", "city", "--n", "100", "--json", "--model", model,
+        ]);
         v["token_exact"].as_f64().unwrap()
     };
     // A vanishing learning rate leaves the widened model where the shipped one was.
-    let (before, after) = (eval(&shipped), eval(&model));
+    let (before, after) = (eval(&shipped_arg), eval(&model_arg));
     assert!((before - after).abs() < 1e-9, "{before} vs {after}");
 }
