@@ -104,6 +104,15 @@ impl Vae {
         self.config.pooled = true;
     }
 
+    /// Widens the decoder to `hidden` units without changing the model's function (see
+    /// [`Weights::widen_decoder`]); the new units' weights are drawn from `seed`.
+    pub fn widen_decoder(&mut self, hidden: usize, seed: u64) {
+        if hidden > self.config.decoder_hidden() {
+            self.weights.widen_decoder(hidden, seed);
+            self.config.dec_hidden = Some(hidden);
+        }
+    }
+
     /// The model's layer sizes.
     pub fn config(&self) -> &ModelConfig {
         &self.config

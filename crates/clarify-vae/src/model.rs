@@ -30,6 +30,11 @@ pub struct ModelConfig {
     /// this option read as `false`.
     #[serde(default)]
     pub pooled: bool,
+    /// Hidden width of the decoder's GRU layers when it differs from H: the decoder, not the
+    /// encoder, is what limits exact reconstruction of the small models (see models/README).
+    /// Checkpoints written before this option have none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dec_hidden: Option<usize>,
 }
 
 impl ModelConfig {
@@ -44,6 +49,7 @@ impl ModelConfig {
             latent: 16,
             max_len,
             pooled: true,
+            dec_hidden: None,
         }
     }
 
@@ -58,7 +64,22 @@ impl ModelConfig {
             latent: 16,
             max_len,
             pooled: true,
+            dec_hidden: None,
         }
+    }
+
+    /// The small configuration with a decoder GRU of width 256: more decoder capacity for
+    /// exact reconstruction at some cost in decoding speed.
+    pub fn wide(max_len: usize) -> Self {
+        ModelConfig {
+            dec_hidden: Some(256),
+            ..Self::small(max_len)
+        }
+    }
+
+    /// Hidden width of the decoder's GRU layers.
+    pub fn decoder_hidden(&self) -> usize {
+        self.dec_hidden.unwrap_or(self.hidden)
     }
 
     /// A tiny configuration for tests: hidden 32.
@@ -71,14 +92,16 @@ impl ModelConfig {
             latent: 16,
             max_len,
             pooled: true,
+            dec_hidden: None,
         }
     }
 
-    /// A named configuration: `paper`, `small` or `tiny`.
+    /// A named configuration: `paper`, `small`, `wide` or `tiny`.
     pub fn named(name: &str, max_len: usize) -> Option<Self> {
         match name {
             "paper" => Some(Self::paper(max_len)),
             "small" => Some(Self::small(max_len)),
+            "wide" => Some(Self::wide(max_len)),
             "tiny" => Some(Self::tiny(max_len)),
             _ => None,
         }
@@ -141,6 +164,7 @@ impl Weights {
     pub fn init(config: &ModelConfig, vocab: usize, seed: u64) -> Self {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let (e, h, d) = (config.embed, config.hidden, config.latent);
+        let hd = config.decoder_hidden();
         let read = if config.pooled { 4 * h } else { 2 * h };
         let head = 1.0 / (read as f32).sqrt();
         let enc = (0..config.enc_layers)
@@ -153,7 +177,7 @@ impl Weights {
             })
             .collect();
         let dec = (0..config.dec_layers)
-            .map(|l| GruWeights::init(if l == 0 { e + d } else { h }, h, &mut rng))
+            .map(|l| GruWeights::init(if l == 0 { e + d } else { hd }, hd, &mut rng))
             .collect();
         Weights {
             enc_embed: Mat::uniform(vocab, e, 0.5, &mut rng),
@@ -162,12 +186,12 @@ impl Weights {
             logvar: (Mat::uniform(d, read, head, &mut rng), Mat::zeros(1, d)),
             dec_embed: Mat::uniform(vocab + 1, e, 0.5, &mut rng),
             dec_init: (
-                Mat::uniform(config.dec_layers * h, d, 1.0 / (d as f32).sqrt(), &mut rng),
-                Mat::zeros(1, config.dec_layers * h),
+                Mat::uniform(config.dec_layers * hd, d, 1.0 / (d as f32).sqrt(), &mut rng),
+                Mat::zeros(1, config.dec_layers * hd),
             ),
             dec,
             out: (
-                Mat::uniform(vocab, h, 1.0 / (h as f32).sqrt(), &mut rng),
+                Mat::uniform(vocab, hd, 1.0 / (hd as f32).sqrt(), &mut rng),
                 Mat::zeros(1, vocab),
             ),
         }
@@ -192,6 +216,36 @@ impl Weights {
             }
             *head = wide;
         }
+    }
+
+    /// Widens every decoder GRU layer to `hidden` units without changing what the model
+    /// computes: the old units never read the new ones and the output reads them at zero
+    /// weight, while the new units start from fresh seeded weights (all-zero new units would
+    /// be a saddle point that training never leaves). Does nothing unless `hidden` is wider.
+    pub fn widen_decoder(&mut self, hidden: usize, seed: u64) {
+        let old = self.dec.first().map_or(0, GruWeights::hidden);
+        if hidden <= old {
+            return;
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let layers = self.dec.len();
+        for (l, g) in self.dec.iter_mut().enumerate() {
+            let input = if l == 0 { g.w_ih.cols } else { hidden };
+            let fresh = GruWeights::init(input, hidden, &mut rng);
+            *g = GruWeights {
+                w_ih: spread_rows(&g.w_ih, &fresh.w_ih, 3, old, hidden),
+                w_hh: spread_rows(&g.w_hh, &fresh.w_hh, 3, old, hidden),
+                b_ih: spread_cols(&g.b_ih, &fresh.b_ih, 3, old, hidden),
+                b_hh: spread_cols(&g.b_hh, &fresh.b_hh, 3, old, hidden),
+            };
+        }
+        let d = self.dec_init.0.cols;
+        let fresh = Mat::uniform(layers * hidden, d, 1.0 / (d as f32).sqrt(), &mut rng);
+        self.dec_init.0 = spread_rows(&self.dec_init.0, &fresh, layers, old, hidden);
+        let zeros = Mat::zeros(1, layers * hidden);
+        self.dec_init.1 = spread_cols(&self.dec_init.1, &zeros, layers, old, hidden);
+        let zeros = Mat::zeros(self.out.0.rows, hidden);
+        self.out.0 = spread_cols(&self.out.0, &zeros, 1, old, hidden);
     }
 
     /// Zero weights of the same shapes.
@@ -271,6 +325,36 @@ impl Weights {
     }
 }
 
+/// `blocks` row blocks of `old` (each `old_h` rows) spread to blocks of `new_h` rows: the
+/// old rows keep their entries (zero in any new columns), the added rows come from `fresh`,
+/// which has the widened shape.
+fn spread_rows(old: &Mat, fresh: &Mat, blocks: usize, old_h: usize, new_h: usize) -> Mat {
+    let mut out = fresh.clone();
+    for b in 0..blocks {
+        for i in 0..old_h {
+            let dst = &mut out.data[(b * new_h + i) * out.cols..(b * new_h + i + 1) * out.cols];
+            let src = &old.data[(b * old_h + i) * old.cols..(b * old_h + i + 1) * old.cols];
+            dst[..old.cols].copy_from_slice(src);
+            dst[old.cols..].iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+    out
+}
+
+/// `blocks` column blocks of `old` (each `old_h` wide) spread to blocks `new_h` wide: the old
+/// columns keep their entries, the added ones come from `fresh`, which has the widened shape.
+fn spread_cols(old: &Mat, fresh: &Mat, blocks: usize, old_h: usize, new_h: usize) -> Mat {
+    let mut out = fresh.clone();
+    for r in 0..old.rows {
+        for b in 0..blocks {
+            let dst = r * out.cols + b * new_h;
+            let src = r * old.cols + b * old_h;
+            out.data[dst..dst + old_h].copy_from_slice(&old.data[src..src + old_h]);
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -285,5 +369,47 @@ mod tests {
         let names: std::collections::BTreeSet<String> =
             w.named().into_iter().map(|(n, _)| n).collect();
         assert_eq!(names.len(), shapes.len());
+    }
+
+    #[test]
+    fn a_widened_decoder_has_the_shapes_of_a_fresh_wide_one_and_keeps_the_old_entries() {
+        let mut config = ModelConfig::tiny(20);
+        config.dec_layers = 2;
+        let mut w = Weights::init(&config, 30, 4);
+        let before = w.clone();
+        w.widen_decoder(48, 9);
+        let wide = Weights::init(
+            &ModelConfig {
+                dec_hidden: Some(48),
+                ..config
+            },
+            30,
+            4,
+        );
+        let shapes = |w: &Weights| -> Vec<(usize, usize)> {
+            w.named().iter().map(|(_, m)| (m.rows, m.cols)).collect()
+        };
+        assert_eq!(shapes(&w), shapes(&wide));
+        let (old, new) = (&before.dec[1].w_hh, &w.dec[1].w_hh);
+        for gate in 0..3 {
+            for i in 0..32 {
+                let o = &old.data[(gate * 32 + i) * 32..(gate * 32 + i + 1) * 32];
+                let n = &new.data[(gate * 48 + i) * 48..(gate * 48 + i + 1) * 48];
+                assert_eq!(&n[..32], o);
+                assert!(n[32..].iter().all(|&x| x == 0.0));
+            }
+        }
+        assert!(
+            w.out
+                .0
+                .data
+                .chunks_exact(48)
+                .all(|r| r[32..].iter().all(|&x| x == 0.0))
+        );
+        assert!(
+            w.dec[0].w_ih.data[3 * 32 * w.dec[0].w_ih.cols..]
+                .iter()
+                .any(|&x| x != 0.0)
+        );
     }
 }

@@ -216,6 +216,8 @@ mod tests {
         config.enc_layers = 2;
         config.dec_layers = 2;
         config.pooled = pooled;
+        // The pooled case also gives the decoder its own width.
+        config.dec_hidden = pooled.then_some(5);
         let w = Weights::init(&config, tables.vocab, 5);
         let s0 = grammar
             .allowed(clarify_logic::grammar::NonTerminal::Phi)

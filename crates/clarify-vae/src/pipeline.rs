@@ -19,7 +19,7 @@ pub const HELDOUT_SEED: u64 = 0x5eed_0000_0000;
 pub struct TrainJob {
     /// Which fragment.
     pub domain: VaeDomain,
-    /// `paper`, `small` or `tiny`.
+    /// `paper`, `small`, `wide` or `tiny`.
     pub config: String,
     /// Training formulas.
     pub corpus: usize,
@@ -65,7 +65,7 @@ pub fn run_training(job: &TrainJob, out: &Path, command: &str) -> Result<TrainOu
     let config = ModelConfig::named(&job.config, domain.max_len()).ok_or_else(|| {
         bad(
             "--config",
-            format!("`{}` is not paper, small or tiny", job.config),
+            format!("`{}` is not paper, small, wide or tiny", job.config),
         )
     })?;
     let data =
@@ -79,6 +79,12 @@ pub fn run_training(job: &TrainJob, out: &Path, command: &str) -> Result<TrainOu
             // weight, so training starts from the same function).
             if config.pooled && !v.config().pooled {
                 v.widen_to_pooled();
+            }
+            // Likewise a narrower decoder continues widened, computing what it did.
+            if config.decoder_hidden() > v.config().decoder_hidden()
+                && config.hidden == v.config().hidden
+            {
+                v.widen_decoder(config.decoder_hidden(), job.options.seed);
             }
             if v.config() != &config {
                 return Err(bad(

@@ -1,7 +1,7 @@
 //! The fast batched encoder and decoder behind `Vae` agree with the reference passes, run one
 //! point at a time, for every shipped model.
 
-use clarify_vae::decoder::{Choice, decode_masked};
+use clarify_vae::decoder::{Choice, decode_masked, decoder_forward};
 use clarify_vae::encoder::{Batch, encoder_forward};
 use clarify_vae::{Vae, VaeDomain, corpus};
 use rand::SeedableRng;
@@ -95,5 +95,33 @@ fn widening_a_final_state_model_to_the_pooled_read_out_keeps_its_encoding() {
     // Widening twice changes nothing more.
     let mut again = wide.clone();
     again.widen_to_pooled();
+    assert_eq!(again.weights(), wide.weights());
+}
+
+#[test]
+fn widening_the_decoder_keeps_every_decoded_point_and_its_teacher_forced_logits() {
+    let vae = Vae::builtin(VaeDomain::Panda).unwrap();
+    let mut wide = vae.clone();
+    wide.widen_decoder(256, 3);
+    assert_eq!(wide.config().decoder_hidden(), 256);
+    assert_eq!(wide.weights().dec[0].hidden(), 256);
+    let points = vae.prior_points(100, 13);
+    let slots = vae.grammar().spec().slots;
+    assert_eq!(
+        vae.decode_tokens(&points, slots).unwrap(),
+        wide.decode_tokens(&points, slots).unwrap()
+    );
+    let seqs = corpus::derivations(VaeDomain::Panda, 20, 31).unwrap();
+    let refs: Vec<&[usize]> = seqs.iter().map(Vec::as_slice).collect();
+    let batch = Batch::new(&refs, vae.grammar().pad());
+    let (post, _) = encoder_forward(vae.weights(), &batch);
+    let (before, _) = decoder_forward(vae.weights(), &batch, &post.mu);
+    let (after, _) = decoder_forward(wide.weights(), &batch, &post.mu);
+    for (x, y) in before.iter().zip(&after) {
+        assert!((x - y).abs() < 1e-4 * (1.0 + x.abs()), "{x} vs {y}");
+    }
+    // Widening to the same width or narrower changes nothing.
+    let mut again = wide.clone();
+    again.widen_decoder(128, 5);
     assert_eq!(again.weights(), wide.weights());
 }

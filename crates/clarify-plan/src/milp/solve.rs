@@ -408,15 +408,7 @@ impl Guide<'_> {
                 configurations: Vec::new(),
             };
             if self.exact_robustness(&trajectory) >= self.margin {
-                let mut counters = BTreeMap::new();
-                counters.insert("binaries".to_string(), 0.0);
-                counters.insert("corridor_cells".to_string(), cells.len() as f64);
-                counters.insert("route_guided".to_string(), 1.0);
-                counters.insert("relaxation_ms".to_string(), relaxed_ms);
-                counters.insert(
-                    "relaxation_time_limited".to_string(),
-                    f64::from(u8::from(clock_stopped)),
-                );
+                let mut counters = guided_counters(0, cells.len(), relaxed_ms, clock_stopped);
                 counters.insert(
                     "solve_ms".to_string(),
                     started.elapsed().as_secs_f64() * 1e3,
@@ -448,17 +440,7 @@ impl Guide<'_> {
         {
             return Guided::Fallback;
         }
-        let mut counters = BTreeMap::new();
-        counters.insert("binaries".to_string(), binaries as f64);
-        counters.insert("corridor_cells".to_string(), cells.len() as f64);
-        counters.insert("route_guided".to_string(), 1.0);
-        counters.insert("relaxation_ms".to_string(), relaxed_ms);
-        // 1 when the clock, not the first incumbent, ended the relaxation: the one case
-        // where the guide (and so the plan) can depend on the machine's speed.
-        counters.insert(
-            "relaxation_time_limited".to_string(),
-            f64::from(u8::from(clock_stopped)),
-        );
+        let mut counters = guided_counters(binaries, cells.len(), relaxed_ms, clock_stopped);
         counters.insert("route_ms".to_string(), route_ms);
         counters.insert("steps".to_string(), self.steps as f64);
         counters.insert("plan_dt".to_string(), self.dt);
@@ -479,6 +461,27 @@ impl Guide<'_> {
             },
         })
     }
+}
+
+/// The counters every route-guided plan reports, whichever way it ends.
+fn guided_counters(
+    binaries: usize,
+    cells: usize,
+    relaxed_ms: f64,
+    clock_stopped: bool,
+) -> BTreeMap<String, f64> {
+    let mut counters = BTreeMap::new();
+    counters.insert("binaries".to_string(), binaries as f64);
+    counters.insert("corridor_cells".to_string(), cells as f64);
+    counters.insert("route_guided".to_string(), 1.0);
+    counters.insert("relaxation_ms".to_string(), relaxed_ms);
+    // 1 when the clock, not the first incumbent, ended the relaxation: the one case where the
+    // guide (and so the plan) can depend on the machine's speed.
+    counters.insert(
+        "relaxation_time_limited".to_string(),
+        f64::from(u8::from(clock_stopped)),
+    );
+    counters
 }
 
 /// The guide's visits with their times: the start, then each sample inside a goal region

@@ -67,7 +67,11 @@ mod tests {
     #[test]
     fn batched_decoding_matches_the_reference_decoder_greedy_and_sampled() {
         for grammar in [Grammar::stl_panda(), Grammar::ltl_city()] {
-            for config in [ModelConfig::tiny(30), deep_tiny(30)] {
+            let wide = ModelConfig {
+                dec_hidden: Some(40),
+                ..deep_tiny(30)
+            };
+            for config in [ModelConfig::tiny(30), deep_tiny(30), wide] {
                 let w = Weights::init(&config, grammar.len(), 8);
                 let d = config.latent;
                 let z = random_points(60, d, 9);

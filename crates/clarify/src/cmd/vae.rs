@@ -25,7 +25,8 @@ pub struct TrainArgs {
     /// Domain: panda, school, factory (one STL-sites model) or city.
     #[arg(long)]
     domain: String,
-    /// Model size: small (shipped), paper (2+2 layers, hidden 256) or tiny (tests).
+    /// Model size: small (shipped), wide (small with a 256-unit decoder), paper (2+2 layers,
+    /// hidden 256) or tiny (tests).
     #[arg(long, default_value = "small")]
     config: String,
     /// Checkpoint to write (default models/<fragment>.safetensors); the learning curve goes
