@@ -91,6 +91,17 @@ fn an_unknown_domain_is_bad_input() {
 
 #[test]
 fn continuing_a_final_state_checkpoint_adds_the_pooled_read_out() {
+    continue_the_shipped_city_model("small");
+}
+
+#[test]
+fn continuing_a_small_checkpoint_with_the_wide_configuration_widens_its_decoder() {
+    continue_the_shipped_city_model("wide");
+}
+
+/// Continues the shipped city model under `config` at a vanishing learning rate and checks
+/// that the widened model reconstructs exactly as before.
+fn continue_the_shipped_city_model(config_name: &str) {
     // The shipped city model predates the pooled read-out; `--init` widens it at zero weight,
     // so the continued model starts from the same reconstructions.
     let shipped =
@@ -105,7 +116,7 @@ fn continuing_a_final_state_checkpoint_adds_the_pooled_read_out() {
         "--domain",
         "city",
         "--config",
-        "small",
+        config_name,
         "--steps",
         "2",
         "--corpus",
@@ -130,6 +141,9 @@ fn continuing_a_final_state_checkpoint_adds_the_pooled_read_out() {
     let meta = clarify_vae::checkpoint::metadata(&bytes).unwrap();
     let config: serde_json::Value = serde_json::from_str(&meta["config"]).unwrap();
     assert_eq!(config["pooled"], true, "{config}");
+    if config_name == "wide" {
+        assert_eq!(config["dec_hidden"], 256, "{config}");
+    }
     let eval = |model: &str| {
         let v = json_of(&[
             "vae", "eval", "--domain", "city", "--n", "100", "--json", "--model", model,
