@@ -1,6 +1,6 @@
 //! Speed of the grammar VAE: encode + decode of 512 formulas with each shipped model (the
-//! target is ≤ 100 ms on 2 cores) and with a widened decoder, and one single-thread training step (batch 64) of the small
-//! and paper configurations.
+//! target is ≤ 100 ms on 2 cores) and with a widened decoder, and one single-thread training
+//! step (batch 64) of the small and paper configurations.
 
 use clarify_vae::model::Tables;
 use clarify_vae::objective::{ObjectiveSettings, elbo_gradient};
@@ -38,18 +38,22 @@ fn encode_decode_512(c: &mut Criterion) {
     }
     // What the `wide` configuration costs: the shipped panda model with its decoder widened to
     // 256 units (the same function, the wide model's arithmetic).
-    if let Ok(mut vae) = Vae::builtin(VaeDomain::Panda) {
-        vae.widen_decoder(256, 1);
-        if let Ok(seqs) = corpus::derivations(VaeDomain::Panda, 512, 99) {
-            let slots = vae.grammar().spec().slots;
-            group.bench_function("panda, decoder widened to 256", |b| {
-                b.iter(|| {
-                    let mu = vae.encode_tokens(&seqs);
-                    vae.decode_tokens(&mu, slots).map(|d| d.len())
-                })
-            });
-        }
-    }
+    let mut vae = match Vae::builtin(VaeDomain::Panda) {
+        Ok(v) => v,
+        Err(e) => panic!("built-in panda model: {e}"),
+    };
+    vae.widen_decoder(256, 1);
+    let seqs = match corpus::derivations(VaeDomain::Panda, 512, 99) {
+        Ok(s) => s,
+        Err(e) => panic!("corpus: {e}"),
+    };
+    let slots = vae.grammar().spec().slots;
+    group.bench_function("panda, decoder widened to 256", |b| {
+        b.iter(|| {
+            let mu = vae.encode_tokens(&seqs);
+            vae.decode_tokens(&mu, slots).map(|d| d.len())
+        })
+    });
     group.finish();
 }
 
