@@ -80,10 +80,9 @@ pub fn run_training(job: &TrainJob, out: &Path, command: &str) -> Result<TrainOu
             if config.pooled && !v.config().pooled {
                 v.widen_to_pooled();
             }
-            // Likewise a narrower decoder continues widened, computing what it did.
-            if config.decoder_hidden() > v.config().decoder_hidden()
-                && config.hidden == v.config().hidden
-            {
+            // Likewise a narrower decoder continues widened, computing what it did
+            // (`widen_decoder` leaves a decoder at least that wide alone).
+            if config.hidden == v.config().hidden {
                 v.widen_decoder(config.decoder_hidden(), job.options.seed);
             }
             if v.config() != &config {
